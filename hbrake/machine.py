@@ -1,0 +1,373 @@
+"""Induction machine, thesis §2.3: eqs 2.19–2.50, Tables II–III.
+
+Conventions (settled once, used everywhere):
+
+* Transform: amplitude-invariant (the 2/3 of eq. 2.22), so a balanced set of phase
+  peak ``V`` becomes ``v_qs = V, v_ds = 0`` in the synchronous frame, and power and
+  torque carry the factor 3/2 (eqs 2.31–2.32).
+* States are the thesis's flux linkages per second ``F = omega_b * psi`` (volts),
+  eqs 2.33–2.36, and the rotor *electrical* speed ``omega_r = P/2 * omega_m``.
+* ``omega_e`` (speed of the reference frame = of the rotating field) is an input, so
+  plugging is ``omega_e -> -omega_e`` (§3.2).
+* Motor convention: positive torque motors, positive power flows into the machine.
+
+The printed eqs 2.41, 2.43 use ``F_qm`` where ``F_dm`` is meant, and eqs 2.48–2.49 put a
+minus sign on the rotor voltage; the model uses the derived forms (see the errata page).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hbrake import assumptions
+from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
+
+SQRT3 = math.sqrt(3.0)
+
+
+@dataclass(frozen=True)
+class InductionMachineParameters:
+    """Parameters of a three-phase squirrel-cage induction machine (Tables II–III).
+
+    Reactances are at the base frequency ``f_b``; rotor quantities are referred to the
+    stator.
+    """
+
+    V_ll_rms: float
+    """Rated line-line rms voltage (V)."""
+    P: int
+    """Number of poles (even, positive)."""
+    R_s: float
+    """Stator resistance (Ω)."""
+    R_r: float
+    """Rotor resistance referred to the stator (Ω), including any external resistance."""
+    X_ls: float
+    """Stator leakage reactance at ``f_b`` (Ω)."""
+    X_lr: float
+    """Rotor leakage reactance at ``f_b`` (Ω)."""
+    X_m: float
+    """Magnetising reactance at ``f_b`` (Ω)."""
+    f_b: float
+    """Base (rated) frequency (Hz)."""
+    T_b: float
+    """Base torque (N·m)."""
+    I_b: float
+    """Base current, abc (A)."""
+    J: float
+    """Rotor moment of inertia (kg·m²); not in the thesis: an assumption."""
+    name: str = ""
+    """Label used in tables and plots."""
+
+    def __post_init__(self):
+        for field, unit in (("V_ll_rms", "V"), ("R_s", "Ω"), ("R_r", "Ω"), ("X_ls", "Ω"),
+                            ("X_lr", "Ω"), ("X_m", "Ω"), ("f_b", "Hz"), ("T_b", "N m"),
+                            ("I_b", "A"), ("J", "kg m^2")):
+            positive(field, getattr(self, field), unit)
+        if isinstance(self.P, bool) or not float(self.P).is_integer() or self.P <= 0 or self.P % 2:
+            raise ParameterError(f"P = {self.P!r} is out of range: allowed even integers >= 2")
+        object.__setattr__(self, "P", int(self.P))
+
+    @classmethod
+    def from_toml(cls, path: Path, J: float, name: str = "") -> "InductionMachineParameters":
+        """Load a machine table (``[values]``) from ``path``; ``J`` comes from the register."""
+        raw = read_toml(path)
+        values = raw.get("values")
+        if not isinstance(values, dict):
+            raise ParameterError(f"{path}: missing table [values]")
+        return build(cls, {**values, "J": J, "name": name}, f"{path}", skip=())
+
+    def with_external_rotor_resistance(self, R_ext: float) -> "InductionMachineParameters":
+        """The same machine with ``R_ext`` (Ω, referred to the stator) in series with the rotor."""
+        R_ext = check_range("R_ext", R_ext, 0.0, unit="Ω")
+        return dataclasses.replace(self, R_r=self.R_r + R_ext)
+
+    @property
+    def omega_b(self) -> float:
+        """Base electrical angular frequency 2π f_b (rad/s)."""
+        return 2.0 * math.pi * self.f_b
+
+    @property
+    def L_ls(self) -> float:
+        """Stator leakage inductance X_ls/ω_b (H)."""
+        return self.X_ls / self.omega_b
+
+    @property
+    def L_lr(self) -> float:
+        """Rotor leakage inductance X_lr/ω_b (H)."""
+        return self.X_lr / self.omega_b
+
+    @property
+    def L_m(self) -> float:
+        """Magnetising inductance X_m/ω_b (H)."""
+        return self.X_m / self.omega_b
+
+    @property
+    def L_s(self) -> float:
+        """Stator self inductance L_ls + L_m (H)."""
+        return self.L_ls + self.L_m
+
+    @property
+    def L_r(self) -> float:
+        """Rotor self inductance L_lr + L_m (H)."""
+        return self.L_lr + self.L_m
+
+    @property
+    def X_ml(self) -> float:
+        """Parallel reactance of eq. 2.39: 1/X_ml = 1/X_m + 1/X_ls + 1/X_lr (Ω)."""
+        return 1.0 / (1.0 / self.X_m + 1.0 / self.X_ls + 1.0 / self.X_lr)
+
+    @property
+    def L_T(self) -> float:
+        """Transient (Thevenin) inductance (L_s L_r − L_m²)/L_r, eq. A4.18 (H)."""
+        return (self.L_s * self.L_r - self.L_m ** 2) / self.L_r
+
+    @property
+    def L_T_approx(self) -> float:
+        """The thesis's approximation L_ls + L_lr, eq. A4.23 (H)."""
+        return self.L_ls + self.L_lr
+
+    @property
+    def tau_r(self) -> float:
+        """Rotor time constant L_r/R_r (s)."""
+        return self.L_r / self.R_r
+
+    @property
+    def V_phase_peak(self) -> float:
+        """Phase peak voltage √2 V_ll_rms/√3 (V): the rated v_qs of the amplitude-invariant frame."""
+        return math.sqrt(2.0) * self.V_ll_rms / SQRT3
+
+    @property
+    def omega_sync_mech(self) -> float:
+        """Synchronous (base) mechanical speed 2 ω_b / P (rad/s)."""
+        return 2.0 * self.omega_b / self.P
+
+
+def thesis_table_ii() -> InductionMachineParameters:
+    """The 50-hp main traction motor (Table II), J from the register."""
+    return InductionMachineParameters.from_toml(
+        DATA_DIR / "table_ii_50hp.toml", assumptions.value("machine_main.J"), "50-hp main motor")
+
+
+def thesis_table_iii() -> InductionMachineParameters:
+    """The 3-hp auxiliary motor (Table III), J from the register."""
+    return InductionMachineParameters.from_toml(
+        DATA_DIR / "table_iii_3hp.toml", assumptions.value("machine_aux.J"), "3-hp auxiliary motor")
+
+
+# --- transforms, eqs 2.21–2.24 -------------------------------------------------------
+
+def K_s(theta: float) -> np.ndarray:
+    """Amplitude-invariant abc → qd0 transform of eq. 2.22 for a frame at angle ``theta``.
+
+    Rows are (q, d, 0); ``theta = 0`` is the stationary frame (the thesis's αβ0).
+    """
+    a = 2.0 * math.pi / 3.0
+    return (2.0 / 3.0) * np.array([
+        [math.cos(theta), math.cos(theta - a), math.cos(theta + a)],
+        [math.sin(theta), math.sin(theta - a), math.sin(theta + a)],
+        [0.5, 0.5, 0.5],
+    ])
+
+
+def K_s_inv(theta: float) -> np.ndarray:
+    """Inverse transform qd0 → abc, eq. 2.23."""
+    a = 2.0 * math.pi / 3.0
+    return np.array([
+        [math.cos(theta), math.sin(theta), 1.0],
+        [math.cos(theta - a), math.sin(theta - a), 1.0],
+        [math.cos(theta + a), math.sin(theta + a), 1.0],
+    ])
+
+
+def rotation(theta: float) -> np.ndarray:
+    """Stationary qd → frame at ``theta`` (the rotation of eq. 2.24, in q-d row order)."""
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def abc_to_qd0(f_abc, theta: float) -> np.ndarray:
+    """``K_s(theta) @ f_abc``; ``f_abc`` may be (3,) or (3, n)."""
+    return K_s(theta) @ np.asarray(f_abc, dtype=float)
+
+
+def qd0_to_abc(f_qd0, theta: float) -> np.ndarray:
+    """``K_s_inv(theta) @ f_qd0``."""
+    return K_s_inv(theta) @ np.asarray(f_qd0, dtype=float)
+
+
+def power_qd0(v_qd0, i_qd0) -> float:
+    """Instantaneous power 3/2 (v_q i_q + v_d i_d) + 3 v_0 i_0 (W)."""
+    v, i = np.asarray(v_qd0, float), np.asarray(i_qd0, float)
+    return 1.5 * (v[0] * i[0] + v[1] * i[1]) + 3.0 * v[2] * i[2]
+
+
+# --- dq flux-linkage state model, eqs 2.33–2.50 ---------------------------------------
+
+class DqModel:
+    """Eqs 2.33–2.50 with the coefficients precomputed (plain floats: fast right-hand sides).
+
+    ``F = (F_qs, F_ds, F_qr, F_dr)`` in volts (flux linkage per second).
+    """
+
+    __slots__ = ("p", "w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs",
+                 "R_s", "R_r")
+
+    def __init__(self, p: InductionMachineParameters):
+        self.p = p
+        self.w_b = p.omega_b
+        self.X_ml, self.X_ls, self.X_lr = p.X_ml, p.X_ls, p.X_lr
+        self.R_s, self.R_r = p.R_s, p.R_r
+        self.a_s = p.omega_b * p.R_s / p.X_ls
+        self.a_r = p.omega_b * p.R_r / p.X_lr
+        self.pole_pairs = p.P / 2.0
+        self.k_T = 1.5 * self.pole_pairs / p.omega_b  # eq. 2.31 with psi = F / omega_b
+
+    def mutual(self, F_qs, F_ds, F_qr, F_dr):
+        """Magnetising flux linkages per second (F_qm, F_dm), eqs 2.37–2.38."""
+        return (self.X_ml * (F_qs / self.X_ls + F_qr / self.X_lr),
+                self.X_ml * (F_ds / self.X_ls + F_dr / self.X_lr))
+
+    def currents(self, F_qs, F_ds, F_qr, F_dr):
+        """(i_qs, i_ds, i_qr, i_dr) from flux linkages, eqs 2.40–2.43 (corrected: F_dm on d)."""
+        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
+        return ((F_qs - F_qm) / self.X_ls, (F_ds - F_dm) / self.X_ls,
+                (F_qr - F_qm) / self.X_lr, (F_dr - F_dm) / self.X_lr)
+
+    def flux_derivatives(self, F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, omega_r,
+                         v_qr=0.0, v_dr=0.0):
+        """dF/dt of eqs 2.46–2.49 (derived signs) in a frame rotating at ``omega_e``."""
+        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
+        w_b, w_sl = self.w_b, omega_e - omega_r
+        return (w_b * v_qs - omega_e * F_ds - self.a_s * (F_qs - F_qm),
+                w_b * v_ds + omega_e * F_qs - self.a_s * (F_ds - F_dm),
+                w_b * v_qr - w_sl * F_dr - self.a_r * (F_qr - F_qm),
+                w_b * v_dr + w_sl * F_qr - self.a_r * (F_dr - F_dm))
+
+    def torque(self, F_qs, F_ds, i_qs, i_ds):
+        """Electromagnetic torque 3/2 · P/2 · (ψ_ds i_qs − ψ_qs i_ds) (N·m)."""
+        return self.k_T * (F_ds * i_qs - F_qs * i_ds)
+
+    def torque_eq_2_32(self, i_qs, i_ds, i_qr, i_dr):
+        """Eq. 2.32: 3/2 · P/2 · L_m (i_qs i_dr − i_ds i_qr) (N·m)."""
+        return 1.5 * self.pole_pairs * self.p.L_m * (i_qs * i_dr - i_ds * i_qr)
+
+    def torque_eq_2_31(self, F_qs, F_ds, F_qr, F_dr):
+        """Eq. 2.31: 3/2 · P/2 · (ψ_m × i_r) = 3/2 · P/2 · (ψ_qm i_dr − ψ_dm i_qr) (N·m)."""
+        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
+        _, _, i_qr, i_dr = self.currents(F_qs, F_ds, F_qr, F_dr)
+        return self.k_T * (F_qm * i_dr - F_dm * i_qr)
+
+    def copper_loss(self, i_qs, i_ds, i_qr, i_dr):
+        """Stator + rotor copper loss 3/2 (R_s |i_s|² + R_r |i_r|²) (W)."""
+        return 1.5 * (self.R_s * (i_qs * i_qs + i_ds * i_ds) + self.R_r * (i_qr * i_qr + i_dr * i_dr))
+
+    def magnetic_energy(self, F_qs, F_ds, F_qr, F_dr):
+        """Stored magnetic energy 3/2 · ½ Σ ψ i (J)."""
+        i_qs, i_ds, i_qr, i_dr = self.currents(F_qs, F_ds, F_qr, F_dr)
+        return 0.75 / self.w_b * (F_qs * i_qs + F_ds * i_ds + F_qr * i_qr + F_dr * i_dr)
+
+    def speed_derivative(self, T_e, T_L, J):
+        """dω_r/dt of eq. 2.50 (electrical rad/s²)."""
+        return self.pole_pairs / J * (T_e - T_L)
+
+    def state_matrix(self, omega_e: float, omega_r: float):
+        """(A, B) with dF/dt = A F + B [v_qs, v_ds] at fixed speeds (eq. 2.44)."""
+        w_b, X_ml, a_s, a_r = self.w_b, self.X_ml, self.a_s, self.a_r
+        ks, kr = X_ml / self.X_ls, X_ml / self.X_lr
+        w_sl = omega_e - omega_r
+        A = np.array([
+            [-a_s * (1 - ks), -omega_e, a_s * kr, 0.0],
+            [omega_e, -a_s * (1 - ks), 0.0, a_s * kr],
+            [a_r * ks, 0.0, -a_r * (1 - kr), -w_sl],
+            [0.0, a_r * ks, w_sl, -a_r * (1 - kr)],
+        ])
+        B = np.array([[w_b, 0.0], [0.0, w_b], [0.0, 0.0], [0.0, 0.0]])
+        return A, B
+
+    def steady_state(self, v_qs: float, v_ds: float, omega_e: float, omega_r: float) -> np.ndarray:
+        """Flux linkages (F_qs, F_ds, F_qr, F_dr) at steady state for constant inputs."""
+        A, B = self.state_matrix(omega_e, omega_r)
+        return np.linalg.solve(A, -B @ np.array([v_qs, v_ds]))
+
+
+# --- steady-state equivalent circuits, eqs 2.19–2.20 ---------------------------------
+
+def _slip_check(s: float) -> float:
+    if s == 0.0:
+        raise ParameterError("s = 0 is out of range: slip must be non-zero (no torque at s = 0)")
+    return float(s)
+
+
+def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
+    """Eq. 2.20: approximate-circuit torque (N·m) for phase rms voltage ``V1`` at rated frequency."""
+    s = _slip_check(s)
+    w_s = p.omega_sync_mech
+    return 3.0 / w_s * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r / s
+
+
+def power_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
+    """Eq. 2.19: approximate-circuit mechanical power (W)."""
+    s = _slip_check(s)
+    return 3.0 * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r * (1 - s) / s
+
+
+def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float | None = None):
+    """Exact per-phase circuit (magnetising branch at its place).
+
+    ``V1`` is the phase rms voltage at frequency ``f`` (default ``f_b``); returns
+    ``(torque N·m, stator current phasor A rms, rotor current phasor A rms)``.
+    """
+    s = _slip_check(s)
+    k = (p.f_b if f is None else f) / p.f_b
+    Z_r = p.R_r / s + 1j * k * p.X_lr
+    Z_m = 1j * k * p.X_m
+    Z = p.R_s + 1j * k * p.X_ls + Z_m * Z_r / (Z_m + Z_r)
+    I_s = V1 / Z
+    I_r = I_s * Z_m / (Z_m + Z_r)
+    w_s = 2.0 * (2.0 * math.pi * (p.f_b if f is None else f)) / p.P
+    return 3.0 * abs(I_r) ** 2 * p.R_r / s / w_s, I_s, I_r
+
+
+
+# --- direct simulation at a fixed supply (free acceleration, locked rotor) -------------
+
+def simulate_fixed_supply(p: InductionMachineParameters, v_qs: float, v_ds: float,
+                          omega_e: float, t_end: float, *, T_L: float = 0.0,
+                          locked_omega_r: float | None = None, y0=None,
+                          rtol: float = 1e-9, atol: float = 1e-9, max_step: float = np.inf):
+    """Integrate eqs 2.46–2.50 at constant dq voltages and frame speed.
+
+    With ``locked_omega_r`` the rotor is held at that electrical speed. The state is
+    ``(F_qs, F_ds, F_qr, F_dr, omega_r, E_in, E_cu)``: the last two integrate the electrical
+    input energy 3/2 (v_qs i_qs + v_ds i_ds) and the copper losses (J), for the energy check.
+    Returns scipy's ``OdeResult`` (dense output on).
+    """
+    from scipy.integrate import solve_ivp
+
+    m = DqModel(p)
+    J = p.J
+
+    def rhs(t, y):
+        F_qs, F_ds, F_qr, F_dr, w_r = y[0], y[1], y[2], y[3], y[4]
+        if locked_omega_r is not None:
+            w_r = locked_omega_r
+        i_qs, i_ds, i_qr, i_dr = m.currents(F_qs, F_ds, F_qr, F_dr)
+        d = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r)
+        dw = 0.0 if locked_omega_r is not None else m.speed_derivative(
+            m.torque(F_qs, F_ds, i_qs, i_ds), T_L, J)
+        return (d[0], d[1], d[2], d[3], dw, 1.5 * (v_qs * i_qs + v_ds * i_ds),
+                m.copper_loss(i_qs, i_ds, i_qr, i_dr))
+
+    if y0 is None:
+        y0 = (0.0, 0.0, 0.0, 0.0, locked_omega_r or 0.0, 0.0, 0.0)
+    sol = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                    dense_output=True, max_step=max_step)
+    if not sol.success:
+        raise RuntimeError(f"dq model integration failed at t = {sol.t[-1]:.6g} s, "
+                           f"state {sol.y[:, -1]}: {sol.message}")
+    return sol
