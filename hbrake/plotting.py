@@ -1,0 +1,178 @@
+"""The one plotting module of the book: a fixed style and thesis-value markers.
+
+Every chapter draws with these helpers, so that all figures look alike and the values
+the thesis *states* about its figures (the only "digitised figures" there are, see
+``data/``) are drawn the same way everywhere: black, dashed or hollow, and labelled
+``"thesis Fig. 3.2: 0.34 s"``. Simulated curves use the fixed colour cycle; the series
+of the braking chapters have fixed colours and labels (:data:`SERIES`: ``H`` hybrid,
+``R`` regenerative only, ``P`` plugging only, ``C`` command).
+
+Deterministic output: no dates, no random ids (``svg.hashsalt`` is fixed), the same
+rcParams on every call of :func:`style`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+
+# Okabe & Ito (2008) colour-blind-safe palette, in a fixed order.
+COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
+           "#000000")
+"""The colour cycle of every figure."""
+
+THESIS_COLOUR = "#000000"
+"""Colour of the thesis-value markers (simulated curves never use pure black first)."""
+
+SERIES = {
+    "H": {"label": "hybrid (plug + regen)", "color": COLOURS[0], "linestyle": "-"},
+    "R": {"label": "regenerative only", "color": COLOURS[1], "linestyle": "-"},
+    "P": {"label": "plugging only", "color": COLOURS[2], "linestyle": "-"},
+    "C": {"label": "command", "color": "#555555", "linestyle": ":"},
+}
+"""Fixed line styles of the braking series: hybrid, regenerative, plugging, command."""
+
+_RC = {
+    "figure.figsize": (7.0, 4.0),
+    "figure.dpi": 100,
+    "savefig.dpi": 150,
+    "figure.constrained_layout.use": True,
+    "font.size": 10.0,
+    "axes.titlesize": 11.0,
+    "axes.labelsize": 10.0,
+    "legend.fontsize": 9.0,
+    "xtick.labelsize": 9.0,
+    "ytick.labelsize": 9.0,
+    "axes.grid": True,
+    "grid.alpha": 0.35,
+    "grid.linestyle": "-",
+    "grid.linewidth": 0.6,
+    "axes.prop_cycle": mpl.cycler(color=list(COLOURS)),
+    "lines.linewidth": 1.6,
+    "legend.frameon": True,
+    "legend.framealpha": 0.85,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "svg.hashsalt": "hbrake",
+    "svg.fonttype": "none",
+}
+
+
+def style() -> None:
+    """Set the book's rcParams (idempotent; call once per notebook, or let
+    :func:`new_figure` call it)."""
+    mpl.rcParams.update(_RC)
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, sharex: bool = True, **kwargs):
+    """A styled figure and its axes, ``plt.subplots``-like: ``(fig, ax)`` for one axes,
+    ``(fig, array of axes)`` otherwise. The height grows with ``nrows``."""
+    style()
+    w, h = _RC["figure.figsize"]
+    kwargs.setdefault("figsize", (w if ncols == 1 else min(w * ncols * 0.75, 12.0),
+                                  h if nrows == 1 else 0.62 * h * nrows + 0.6))
+    return plt.subplots(nrows, ncols, sharex=sharex, squeeze=True, **kwargs)
+
+
+_UNIT = re.compile(r"[\(\[][^\)\]]+[\)\]]\s*$")
+
+
+def label_axes(ax, xlabel: str, ylabel: str) -> None:
+    """Label both axes; each label must end with its unit in parentheses or brackets,
+    e.g. ``"time t (s)"``, ``"speed (rad/s)"``, ``"slip s (–)"`` for a pure number."""
+    for which, text in (("xlabel", xlabel), ("ylabel", ylabel)):
+        if not isinstance(text, str) or not _UNIT.search(text):
+            raise ValueError(f"{which} = {text!r} has no unit: end it with '(unit)', "
+                             f"e.g. 'time t (s)', or '(–)' for a pure number")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+
+
+def _fmt(value) -> str:
+    if isinstance(value, (tuple, list)):
+        return "–".join(_fmt(v) for v in value)
+    return f"{value:g}"
+
+
+def thesis_label(value, figure=None, unit: str | None = None) -> str:
+    """``"thesis Fig. 3.2: 0.34 s"`` (``"thesis: …"`` without a figure number)."""
+    where = f"thesis Fig. {figure}" if figure not in (None, "") else "thesis"
+    u = f" {unit}" if unit else ""
+    return f"{where}: {_fmt(value)}{u}"
+
+
+def mark_thesis(ax, value, *, at=None, kind: str = "level", label: str | None = None,
+                figure=None, unit: str | None = None, color: str = THESIS_COLOUR):
+    """Draw a value the thesis states on ``ax`` and return the artist.
+
+    ``kind``:
+
+    * ``"level"`` — a horizontal dashed line at ``value``, or a shaded band when
+      ``value`` is a ``(low, high)`` pair (an "about" reading);
+    * ``"time"`` — a vertical dashed line at ``x = value`` (a crossing or event time);
+    * ``"point"`` — a hollow marker at ``(at, value)``; ``at`` may also be a
+      ``(low, high)`` pair, drawn as a horizontal error bar.
+
+    The label defaults to :func:`thesis_label` (``figure`` and ``unit`` fill it in).
+    """
+    if label is None:
+        label = thesis_label(value, figure, unit)
+    if kind == "level":
+        if isinstance(value, (tuple, list)):
+            lo, hi = value
+            return ax.axhspan(lo, hi, color=color, alpha=0.12, lw=0, label=label)
+        return ax.axhline(value, color=color, ls="--", lw=1.1, label=label)
+    if kind == "time":
+        if isinstance(value, (tuple, list)):
+            lo, hi = value
+            return ax.axvspan(lo, hi, color=color, alpha=0.12, lw=0, label=label)
+        return ax.axvline(value, color=color, ls="--", lw=1.1, label=label)
+    if kind == "point":
+        if at is None:
+            raise ValueError("mark_thesis(kind='point') needs at= (the x coordinate)")
+        if isinstance(at, (tuple, list)):
+            lo, hi = at
+            x = 0.5 * (lo + hi)
+            return ax.errorbar([x], [value], xerr=[[x - lo], [hi - x]], fmt="o", mfc="none",
+                               mec=color, ecolor=color, ms=8, mew=1.5, capsize=3, label=label)
+        (art,) = ax.plot([at], [value], "o", mfc="none", mec=color, ms=8, mew=1.5,
+                         label=label)
+        return art
+    raise ValueError(f"kind = {kind!r} is not allowed: one of 'level', 'time', 'point'")
+
+
+def _rows(rows):
+    if hasattr(rows, "to_dict"):  # a DataFrame (or a Series: one row)
+        if hasattr(rows, "columns"):
+            return rows.to_dict("records")
+        return [rows.to_dict()]
+    return [dict(r) for r in rows]
+
+
+def thesis_markers(ax, rows) -> list:
+    """Draw rows of the thesis-values table (columns ``figure``, ``value``, ``unit``,
+    ``reading``): a ``crossing_time`` reading is a vertical line, anything else a
+    horizontal line, labelled ``"thesis Fig. <figure>: <value> <unit>"``. Rows without a
+    value (NaN) are skipped. Returns the artists."""
+    out = []
+    for r in _rows(rows):
+        v = float(r["value"])
+        if math.isnan(v):
+            continue
+        kind = "time" if r.get("reading") == "crossing_time" else "level"
+        out.append(mark_thesis(ax, v, kind=kind, figure=r.get("figure"), unit=r.get("unit")))
+    return out
+
+
+def series(key: str, **overrides) -> dict:
+    """Line keywords of a braking series (``"H"``, ``"R"``, ``"P"``, ``"C"``), e.g.
+    ``ax.plot(t, w, **series("H"))``."""
+    try:
+        kw = dict(SERIES[key])
+    except KeyError:
+        raise ValueError(f"series {key!r} is not allowed: one of {', '.join(SERIES)}") from None
+    kw.update(overrides)
+    return kw
