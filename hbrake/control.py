@@ -1,0 +1,96 @@
+"""Field-oriented control of the main motor, thesis §3.3: eqs 3.3–3.24 and Appendix 4.
+
+* Speed loop (Fig. 3.10): PI with back-calculation anti-windup and the torque limit
+  ``min(T_max, P_max/|omega_m|)`` of the traction characteristic (eq. 2.15).
+* Torque and flux to current commands: eqs 3.7 and 3.8.
+* Synchronous (voltage-source) current regulator, eqs 3.9–3.10 in their *derived* form:
+  the decoupling terms are ``+omega_e L_T i_ds`` on q and ``-omega_e L_T i_qs`` on d
+  (the print has ``-omega_e L_r i_ds`` and ``-omega_e L_r i_qs``), so that with the
+  stator model A4.19–A4.20 the closed loop is eq. 3.14 with L_T (not L_r) in eq. 3.15.
+* Gains by pole placement, eqs 3.16–3.24: a double pole at ``-s_1``, ``s_1 = pi f_1 / 5``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from hbrake._validate import positive
+
+
+@dataclass(frozen=True)
+class CurrentRegulatorGains:
+    """Gains of the synchronous current regulator (eqs 3.22–3.24)."""
+
+    K_r: float
+    """Regulator gain (Ω)."""
+    tau_r: float
+    """Regulator (integral) time constant (s)."""
+    s_1: float
+    """Magnitude of the double closed-loop pole (rad/s)."""
+
+    @classmethod
+    def from_pole_placement(cls, L_T: float, f_1: float) -> "CurrentRegulatorGains":
+        """Eqs 3.22–3.24: ``s_1 = pi f_1 / 5``, ``K_r = 2 L_T s_1``, ``tau_r = 2 / s_1``."""
+        positive("L_T", L_T, "H")
+        positive("f_1", f_1, "Hz")
+        s_1 = math.pi * f_1 / 5.0
+        return cls(K_r=2.0 * L_T * s_1, tau_r=2.0 / s_1, s_1=s_1)
+
+
+@dataclass(frozen=True)
+class SpeedController:
+    """Anti-windup PI speed controller (Fig. 3.10) on mechanical speed."""
+
+    K_p: float
+    """Proportional gain (N·m·s/rad)."""
+    K_i: float
+    """Integral gain (N·m/rad)."""
+    K_aw: float
+    """Back-calculation anti-windup gain (1/s)."""
+    T_max: float
+    """Torque limit (N·m)."""
+    P_max: float
+    """Power limit (W): |T*| <= P_max/|omega_m| above the base speed."""
+
+    @classmethod
+    def from_bandwidth(cls, J: float, bandwidth: float, T_max: float, P_max: float) -> "SpeedController":
+        """Critically damped pole placement on ``J dω/dt = T``: K_p = 2 w J, K_i = w² J, K_aw = K_i/K_p."""
+        positive("J", J, "kg m^2")
+        positive("bandwidth", bandwidth, "rad/s")
+        K_p, K_i = 2.0 * bandwidth * J, bandwidth ** 2 * J
+        return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
+
+    def torque_limit(self, omega_m: float) -> float:
+        """min(T_max, P_max/|omega_m|) (N·m), eq. 2.15."""
+        w = abs(omega_m)
+        return self.T_max if w * self.T_max <= self.P_max else self.P_max / w
+
+    def output(self, omega_cmd: float, omega_m: float, x_w: float):
+        """(T*, dx_w/dt): limited torque command and the integrator derivative."""
+        e = omega_cmd - omega_m
+        T_u = self.K_p * e + x_w
+        lim = self.torque_limit(omega_m)
+        T = lim if T_u > lim else (-lim if T_u < -lim else T_u)
+        return T, self.K_i * e + self.K_aw * (T - T_u)
+
+
+def i_qs_command(T_e_star: float, lambda_dr: float, P: int, L_r: float, L_m: float) -> float:
+    """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A)."""
+    return 4.0 / (3.0 * P) * L_r / L_m * T_e_star / lambda_dr
+
+
+def i_ds_command(lambda_dr_star: float, L_m: float) -> float:
+    """Eq. 3.8: i_ds* = λ_dr*/L_m (A)."""
+    return lambda_dr_star / L_m
+
+
+def regulator_voltages(g: CurrentRegulatorGains, L_T: float, e_q: float, e_d: float,
+                       x_q: float, x_d: float, i_qs: float, i_ds: float, omega_e: float):
+    """Derived eqs 3.9–3.10: PI on the current errors plus decoupling (V).
+
+    ``x_q``, ``x_d`` are the integrals of the errors ``e_q``, ``e_d`` (A·s).
+    """
+    k = g.K_r / g.tau_r
+    return (g.K_r * e_q + k * x_q + omega_e * L_T * i_ds,
+            g.K_r * e_d + k * x_d - omega_e * L_T * i_qs)
