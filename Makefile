@@ -1,0 +1,74 @@
+# hbrake — build, test and benchmark entry points (GNU make).
+#
+#   make book        strict Jupyter Book build into _build/html
+#   make test        unit tests, nbval over book/ notebooks, strict book build, browser check
+#   make benchmark   benchmarks/run.py (when present)
+#   make clean       remove _build
+#
+# Everything runs from the project's own virtualenv ($(VENV)), created from requirements.lock.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PYTHON3 ?= python3
+
+JB_BUILD = $(VENV)/bin/jupyter-book build . -W -n --keep-going
+NOTEBOOKS = $(shell find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' -not -path '*/_build/*' 2>/dev/null | sort)
+
+.PHONY: help venv system-deps book test benchmark clean
+
+help:
+	@echo "targets: book test benchmark clean venv system-deps"
+
+venv: $(VENV)/.installed
+
+# The stamp is rebuilt whenever the lock or the project metadata changes.
+$(VENV)/.installed: requirements.lock pyproject.toml
+	$(PYTHON3) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.lock
+	$(PY) -m pip install --quiet --no-deps -e .
+	touch $@
+
+# Debian's Chromium + ChromeDriver for tests/test_book_browser.py (never a downloaded browser).
+system-deps:
+	@if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then \
+	  echo "system-deps: /usr/bin/chromium and /usr/bin/chromedriver present"; \
+	else \
+	  SUDO=; if [ "$$(id -u)" -ne 0 ]; then SUDO=sudo; fi; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  $$SUDO apt-get update; \
+	  $$SUDO -E apt-get install -y chromium chromium-driver; \
+	fi
+
+book: $(VENV)/.installed
+	$(JB_BUILD)
+
+test: $(VENV)/.installed system-deps
+	@echo "== [1/4] unit tests (pytest -m 'not browser' tests/)"
+	@rc=0; $(PY) -m pytest -m "not browser" tests/ || rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "unit tests: none collected yet"; \
+	elif [ $$rc -ne 0 ]; then exit $$rc; fi
+	@echo "== [2/4] nbval: re-execute every notebook in book/"
+	@if [ -z "$(NOTEBOOKS)" ]; then \
+	  echo "nbval: no notebooks in book/ yet - skipping"; \
+	else \
+	  start=$$(date +%s); \
+	  $(PY) -m pytest --nbval --nbval-current-env --nbval-sanitize-with book/sanitize.cfg \
+	    -p no:cacheprovider book/; \
+	  echo "nbval: executed $(words $(NOTEBOOKS)) notebook(s) in $$(( $$(date +%s) - start )) s"; \
+	fi
+	@echo "== [3/4] strict book build"
+	$(JB_BUILD)
+	@echo "== [4/4] browser check of _build/html"
+	$(PY) -m pytest -m browser -p no:cacheprovider tests/test_book_browser.py
+
+benchmark: $(VENV)/.installed
+	@if [ -f benchmarks/run.py ]; then $(PY) benchmarks/run.py; \
+	else echo "benchmark: benchmarks/run.py does not exist yet"; fi
+
+clean:
+	rm -rf _build

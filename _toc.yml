@@ -1,0 +1,17 @@
+# Table of contents (jupyter-book 1.x, "jb-book" format).
+# Paths are relative to the repository root and written without their extension.
+# Add chapters as new parts (or as chapters of an existing part) ABOVE "Back matter":
+#
+#   - caption: Models
+#     chapters:
+#       - file: book/vehicle
+#       - file: book/machine
+#         sections:
+#           - file: book/machine_dq
+#
+format: jb-book
+root: book/intro
+parts:
+  - caption: Back matter
+    chapters:
+      - file: book/references
