@@ -1,0 +1,285 @@
+"""The values the thesis reports, and the comparison of ours with them.
+
+The figure images of the thesis are not available, so the "digitised figures" are the
+numbers its prose states about Figs 2.16–2.17 (§2.3.2), 3.2–3.6 (§3.2.2), 3.13–3.19
+(§3.3.3) and 4.2–4.7 (§4.3). They live in ``data/thesis_values.csv``, one row per
+stated value, with the verbatim quote. Columns:
+
+``id``, ``figure``, ``section``, ``scenario``, ``quantity``, ``value``, ``unit``
+    what the thesis states, in the unit of the metric it is compared with
+    (−50 kW is stored as −50000 W, 2 percent slip as 0.02).
+``reading``
+    the kind of reading, one of :data:`READINGS`: ``peak`` (an extreme of a transient,
+    maximum or minimum), ``final``, ``initial``, ``crossing_time`` (time of an event),
+    ``level`` (a plateau or an input), ``approximate`` (the thesis hedges: "around",
+    "about"), ``ratio``, ``change`` (a difference of two stated values, e.g. an SOC
+    change; the quote cites both numbers) and ``lower_bound`` ("more than 3 s").
+``metric``
+    the name of our computed value (:data:`SCENARIO_METRICS` or
+    :data:`FREE_ACCELERATION_METRICS`), or a difference of two of them
+    (``soc_end_pct - soc_start_pct``), or empty when none of ours corresponds.
+``tolerance``
+    optional relative tolerance overriding :data:`TOLERANCE` where the printed
+    precision of the thesis's number is coarser than the default (e.g. an SOC change
+    of 0.03 points from two values printed to 0.01 %).
+``quote``
+    the thesis's words, verbatim; several fragments are joined by ``" … "``.
+``note``
+    how an ambiguous statement was encoded.
+
+Absolute SOC levels carry no metric: the scenarios take their initial SOC from these
+very values (``data/scenario_thesis.toml``), so comparing levels would be circular; the
+SOC *change* rows carry the comparison.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hbrake._validate import DATA_DIR, ParameterError, check_range
+
+THESIS_VALUES_CSV = DATA_DIR / "thesis_values.csv"
+
+COLUMNS = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading",
+           "metric", "tolerance", "quote", "note")
+"""Columns of ``data/thesis_values.csv``, in order."""
+
+REQUIRED = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading",
+            "quote")
+"""Columns that must not be empty in any row."""
+
+SCENARIOS = ("free_acceleration", "plug", "regen", "hybrid")
+
+READINGS = ("peak", "final", "initial", "crossing_time", "level", "approximate", "ratio",
+            "change", "lower_bound")
+
+SCENARIO_METRICS = (
+    "t_brake_s", "t_stop_s", "braking_duration_s", "stopping_distance_m",
+    "torque_peak_braking_nm", "torque_peak_braking_main_nm", "torque_peak_braking_aux_nm",
+    "i_batt_peak_charge_a", "i_batt_peak_discharge_a", "v_batt_min_v", "v_batt_max_v",
+    "v_batt_before_brake_v", "v_batt_end_v", "p_batt_peak_charge_w", "soc_initial_pct",
+    "soc_start_pct", "soc_end_pct", "energy_to_battery_j", "energy_loss_main_j",
+    "energy_loss_aux_j", "slip_initial", "i_rated_ratio", "ledger_residual",
+)
+"""Metric names of a braking scenario's ``metrics`` dict (hbrake.scenarios)."""
+
+FREE_ACCELERATION_METRICS = ("t_rated_speed_s", "omega_rmf_rad_s", "torque_at_sync_nm",
+                             "omega_r_final_rad_s")
+"""Metric names returned by :func:`free_acceleration_metrics`."""
+
+METRICS = SCENARIO_METRICS + FREE_ACCELERATION_METRICS
+
+# Tolerance policy: the relative band |ours/thesis − 1| within which a value counts as
+# reproduced. 5 % for values the thesis states plainly (it reads them off its own plots
+# and prints 2–3 significant figures); 10 % where it hedges ("around", "about") and for
+# ratios, which it states only as a rounded "around N times". A row's `tolerance` column
+# widens this where the printed precision is coarser (half a unit of the last printed
+# digit over the value; for a change, the ±0.01 point of two values printed to 0.01 %).
+# `lower_bound` rows are reproduced when ours exceeds the bound, so have no band.
+TOLERANCE = {
+    "peak": 0.05, "level": 0.05, "final": 0.05, "initial": 0.05, "crossing_time": 0.05,
+    "change": 0.05, "approximate": 0.10, "ratio": 0.10, "lower_bound": 0.0,
+}
+
+# Where the thesis value is 0 a ratio is undefined: ours is reproduced within this
+# absolute band (per unit). 0.1 N m is under 1 % of the 3-hp machine's base torque
+# (11.9 N m, Table III); the others are well below the resolution of the thesis's plots.
+ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01, "%": 0.005,
+             "-": 0.005}
+
+# "Qualitative": the claim's sign/direction holds but not within tolerance, defined as
+# same sign and within a factor of 2 (0.5 <= ours/thesis <= 2).
+QUALITATIVE_FACTOR = 2.0
+
+VERDICTS = ("reproduced", "qualitative", "not reproduced", "not compared")
+
+_EXPR = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:([-+])\s*([A-Za-z_]\w*)\s*)?$")
+
+
+def parse_metric(expr: str) -> tuple[str, ...]:
+    """Split a metric expression into ``(name,)`` or ``(name_a, op, name_b)``.
+
+    Raise :class:`ParameterError` for any other form or an unknown name.
+    """
+    m = _EXPR.match(expr)
+    if not m:
+        raise ParameterError(f"metric {expr!r} is not a metric name or 'name_a - name_b'")
+    a, op, b = m.groups()
+    names = (a,) if op is None else (a, b)
+    for n in names:
+        if n not in METRICS:
+            raise ParameterError(f"metric {n!r} is unknown (allowed: {', '.join(METRICS)})")
+    return (a,) if op is None else (a, op, b)
+
+
+def evaluate_metric(expr: str, metrics: dict) -> float:
+    """Value of a metric expression from a ``metrics`` dict; NaN if a name is missing."""
+    parts = parse_metric(expr)
+
+    def get(name):
+        x = metrics.get(name, math.nan)
+        return math.nan if x is None else float(x)
+
+    if len(parts) == 1:
+        return get(parts[0])
+    a, op, b = parts
+    return get(a) - get(b) if op == "-" else get(a) + get(b)
+
+
+def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
+    """Load and validate ``data/thesis_values.csv`` (or ``path``).
+
+    ``value`` and ``tolerance`` are floats (``tolerance`` NaN when empty); all other
+    columns are strings. A malformed file raises :class:`ParameterError` naming the
+    file, the row ``id`` and the column.
+    """
+    path = Path(path) if path is not None else THESIS_VALUES_CSV
+    try:
+        df = pd.read_csv(path, dtype=str, keep_default_na=False, encoding="utf-8")
+    except FileNotFoundError:
+        raise ParameterError(f"{path}: file not found") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{path}: not a valid CSV file: {exc}") from None
+    missing = [c for c in COLUMNS if c not in df.columns]
+    if missing:
+        raise ParameterError(f"{path}: missing column {missing[0]!r} "
+                             f"(columns: {', '.join(COLUMNS)})")
+    unknown = [c for c in df.columns if c not in COLUMNS]
+    if unknown:
+        raise ParameterError(f"{path}: unknown column {unknown[0]!r} "
+                             f"(columns: {', '.join(COLUMNS)})")
+    df = df[list(COLUMNS)].apply(lambda s: s.str.strip())
+
+    values, tolerances = [], []
+    for n, row in df.iterrows():
+        where = f"{path}: row {n + 2} (id {row['id']!r})"
+        for col in REQUIRED:
+            if row[col] == "":
+                raise ParameterError(f"{where}, column {col!r}: empty")
+        if row["scenario"] not in SCENARIOS:
+            raise ParameterError(f"{where}, column 'scenario': {row['scenario']!r} "
+                                 f"not one of {', '.join(SCENARIOS)}")
+        if row["reading"] not in READINGS:
+            raise ParameterError(f"{where}, column 'reading': {row['reading']!r} "
+                                 f"not one of {', '.join(READINGS)}")
+        try:
+            x = check_range("value", row["value"], unit=row["unit"])
+            if not math.isfinite(x):
+                raise ParameterError(f"value = {row['value']!r} is not finite")
+            values.append(x)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}, column 'value': {exc}") from None
+        try:
+            tolerances.append(math.nan if row["tolerance"] == "" else
+                              check_range("tolerance", row["tolerance"], 0.0, 1.0))
+        except ParameterError as exc:
+            raise ParameterError(f"{where}, column 'tolerance': {exc}") from None
+        if row["metric"]:
+            try:
+                parse_metric(row["metric"])
+            except ParameterError as exc:
+                raise ParameterError(f"{where}, column 'metric': {exc}") from None
+            if values[-1] == 0.0 and row["reading"] != "lower_bound" \
+                    and row["unit"] not in ZERO_ATOL:
+                raise ParameterError(f"{where}, column 'unit': {row['unit']!r} has no absolute "
+                                     f"tolerance for a zero value (ZERO_ATOL)")
+    dup = df["id"][df["id"].duplicated()]
+    if len(dup):
+        raise ParameterError(f"{path}: column 'id': duplicate id {dup.iloc[0]!r}")
+    df["value"] = np.array(values, dtype=float)
+    df["tolerance"] = np.array(tolerances, dtype=float)
+    return df
+
+
+def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
+    """Free acceleration of the 3-hp machine (Table III) from rest, no load (§2.3.2).
+
+    The thesis applies 220 V to the q axis and 0 V to the d axis in the synchronous
+    frame at the rated frequency (377 rad/s), friction and windage neglected; we do the
+    same (``v_qs = 220.0``, not the 179.6 V phase peak of a 220-V-rms line supply, which
+    is what the amplitude-invariant transform would give). J is the register's value.
+
+    Returns ``omega_rmf_rad_s`` (the frame / RMF speed), ``t_rated_speed_s`` (first time
+    the rotor reaches 99 % of the RMF speed: "attains the rated speed" read as 99 %,
+    since the approach is asymptotic), ``omega_r_final_rad_s`` and ``torque_at_sync_nm``
+    (both at ``t_end``, by which the rotor has settled at synchronous speed).
+    """
+    from scipy.optimize import brentq
+
+    from hbrake.machine import DqModel, simulate_fixed_supply, thesis_table_iii
+
+    p = thesis_table_iii()
+    t_end = check_range("t_end", t_end, 0.0, 60.0, low_open=True, unit="s")
+    w_e = p.omega_b
+    sol = simulate_fixed_supply(p, float(v_qs), 0.0, w_e, t_end)
+    target = 0.99 * w_e  # "attains the rated speed": 99 % of the RMF speed
+    t = np.linspace(0.0, t_end, 2001)
+    w = sol.sol(t)[4]
+    k = int(np.argmax(w >= target))
+    if w[k] < target:
+        t_rated = math.nan
+    elif k == 0:
+        t_rated = 0.0
+    else:
+        t_rated = brentq(lambda s: sol.sol(s)[4] - target, t[k - 1], t[k], xtol=1e-9)
+    y = sol.y[:, -1]
+    m = DqModel(p)
+    i_qs, i_ds, _, _ = m.currents(y[0], y[1], y[2], y[3])
+    return {
+        "omega_rmf_rad_s": float(w_e),
+        "t_rated_speed_s": float(t_rated),
+        "omega_r_final_rad_s": float(y[4]),
+        "torque_at_sync_nm": float(m.torque(y[0], y[1], i_qs, i_ds)),
+    }
+
+
+def _verdict(reading: str, thesis: float, ours: float, tol: float, unit: str) -> tuple[float, str]:
+    """(ratio, verdict) for one row."""
+    if math.isnan(ours):
+        return math.nan, "not compared"
+    if thesis == 0.0:
+        atol = ZERO_ATOL.get(unit, 0.0)
+        return math.nan, "reproduced" if abs(ours) <= atol else "not reproduced"
+    ratio = ours / thesis
+    if reading == "lower_bound":
+        ok = ours > thesis
+    else:
+        ok = abs(ratio - 1.0) <= tol
+    if ok:
+        return ratio, "reproduced"
+    if 1.0 / QUALITATIVE_FACTOR <= ratio <= QUALITATIVE_FACTOR:
+        return ratio, "qualitative"
+    return ratio, "not reproduced"
+
+
+def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Compare our metrics with every thesis row.
+
+    ``metrics_by_scenario`` maps a scenario name (:data:`SCENARIOS`) to its ``metrics``
+    dict (for ``free_acceleration``: :func:`free_acceleration_metrics`). A row without a
+    metric, or whose metric is missing or NaN, is ``not compared``; otherwise the verdict
+    is ``reproduced`` within the row's tolerance (a ``lower_bound`` row: ours exceeds the
+    bound; a zero thesis value: within :data:`ZERO_ATOL`), ``qualitative`` when ours has
+    the same sign and is within a factor of 2, ``not reproduced`` otherwise. ``ratio`` is
+    ours/thesis, NaN where the thesis value is 0 or there is no metric.
+    """
+    df = thesis_values() if values is None else values
+    out = []
+    for _, r in df.iterrows():
+        tol = r["tolerance"] if not math.isnan(r["tolerance"]) else TOLERANCE[r["reading"]]
+        if r["metric"]:
+            ours = evaluate_metric(r["metric"], metrics_by_scenario.get(r["scenario"], {}))
+        else:
+            ours = math.nan
+        ratio, verdict = _verdict(r["reading"], float(r["value"]), ours, tol, r["unit"])
+        out.append({"id": r["id"], "figure": r["figure"], "section": r["section"],
+                    "scenario": r["scenario"], "quantity": r["quantity"],
+                    "thesis": float(r["value"]), "unit": r["unit"], "reading": r["reading"],
+                    "metric": r["metric"], "ours": ours, "ratio": ratio, "tolerance": tol,
+                    "verdict": verdict})
+    return pd.DataFrame(out)
