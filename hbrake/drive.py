@@ -159,8 +159,8 @@ def _solve_battery(b: BatteryModel, P: float, c: float, i_star: float, it: float
     bq = V_0 - b.R * c
     disc = bq * bq - 4.0 * b.R * P
     if disc < 0.0:
-        raise SimulationError(f"battery cannot deliver {P:.6g} W (open-circuit {V_0:.6g} V, "
-                              f"R = {b.R:g} ohm)")
+        raise ValueError(f"battery cannot deliver {P:.6g} W (open-circuit {V_0:.6g} V, "
+                         f"R = {b.R:g} ohm)")
     V = 0.5 * (bq + math.sqrt(disc))
     i = P / V + c
     return b.voltage(i, i_star, it), i
@@ -277,8 +277,6 @@ def make_rhs(sys: DriveSystem, mode: Mode):
     def rhs(t, y):
         try:
             return evaluate(t, y)[0]
-        except SimulationError:
-            raise
         except (ArithmeticError, ValueError) as exc:
             raise SimulationError(f"at t = {t:.6g} s ({_state_text(y)}): {exc}") from exc
 

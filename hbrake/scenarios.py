@@ -145,8 +145,12 @@ def plug_initial_state(sys: DriveSystem, soc0: float) -> np.ndarray:
     for _ in range(100):
         v_qs = k * V
         # Motoring branch between synchronous speed and the pull-out slip (s <= 0.5 here).
-        w_r = brentq(lambda w: torque_at(w, v_qs)[0] - sys.load_torque, 0.5 * w_b, w_b,
-                     xtol=1e-13)
+        f = lambda w: torque_at(w, v_qs)[0] - sys.load_torque
+        if f(0.5 * w_b) < 0.0:
+            raise SimulationError(
+                f"at t = 0 s: no loaded steady state: the machine cannot carry "
+                f"{sys.load_torque:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)")
+        w_r = brentq(f, 0.5 * w_b, w_b, xtol=1e-13)
         _, F, i = torque_at(w_r, v_qs)
         i_new = 1.5 * k * i[0] if sys.coupling == "power" else i[0]
         V_new = b.voltage(i_new, i_new, it)

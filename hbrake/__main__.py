@@ -1,0 +1,7 @@
+"""``python -m hbrake``."""
+
+import sys
+
+from hbrake.cli import main
+
+sys.exit(main())
