@@ -14,6 +14,8 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PYTHON3 ?= python3
+CHROMIUM ?= /usr/bin/chromium
+CHROMEDRIVER ?= /usr/bin/chromedriver
 
 JB_BUILD = $(VENV)/bin/jupyter-book build . -W -n --keep-going
 NOTEBOOKS = $(shell find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' -not -path '*/_build/*' 2>/dev/null | sort)
@@ -35,13 +37,12 @@ $(VENV)/.installed: requirements.lock pyproject.toml
 
 # Debian's Chromium + ChromeDriver for tests/test_book_browser.py (never a downloaded browser).
 system-deps:
-	@if [ -x /usr/bin/chromium ] && [ -x /usr/bin/chromedriver ]; then \
-	  echo "system-deps: /usr/bin/chromium and /usr/bin/chromedriver present"; \
+	@if [ -x $(CHROMIUM) ] && [ -x $(CHROMEDRIVER) ]; then \
+	  echo "system-deps: $(CHROMIUM) and $(CHROMEDRIVER) present"; \
 	else \
 	  SUDO=; if [ "$$(id -u)" -ne 0 ]; then SUDO=sudo; fi; \
-	  export DEBIAN_FRONTEND=noninteractive; \
-	  $$SUDO apt-get update; \
-	  $$SUDO -E apt-get install -y chromium chromium-driver; \
+	  $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get update; \
+	  $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y chromium chromium-driver; \
 	fi
 
 book: $(VENV)/.installed
