@@ -35,7 +35,7 @@ from hbrake.battery import BatteryModel, BatteryParameters
 from hbrake.control import (CurrentRegulatorGains, SpeedController, i_ds_command,
                             i_qs_command, regulator_voltages)
 from hbrake.machine import DqModel, InductionMachineParameters
-from hbrake.vehicle import VehicleParameters, road_load_force, shaft_dynamics, vehicle_speed
+from hbrake.vehicle import VehicleParameters, shaft_dynamics_with_load
 
 K_ALIGN = 200.0
 """Gain (1/s) pulling lambda_qr of the main machine back to zero (field orientation)."""
@@ -189,20 +189,22 @@ def make_rhs(sys: DriveSystem, mode: Mode):
         ma = DqModel(aux.machine)
         k_aux = aux.voltage_ratio * aux.supply_ratio
 
-    def evaluate(t, y):
-        mode.count["rhs"] += 1
+    def evaluate(t, y, out=None):
+        """Derivatives; with a dict ``out``, also fill the outputs (zero where absent)."""
         w_r = y[8]
         w_m = w_r / pp
         dy = [0.0] * N_STATES
-        out = dict.fromkeys(OUTPUTS, 0.0)
+        if out is not None:
+            out.update(dict.fromkeys(OUTPUTS, 0.0))
         T_e = 0.0
         P_main = 0.0
         i_th = 0.0
         # --- main machine, FOC (eqs 3.3-3.14, derived forms) -----------------------
         if main is not None:
             F_qs, F_ds, F_qr, F_dr = y[0], y[1], y[2], y[3]
-            F_qm, F_dm = mm.mutual(F_qs, F_ds, F_qr, F_dr)
-            i_qs, i_ds, i_qr, i_dr = mm.currents(F_qs, F_ds, F_qr, F_dr)
+            F_m = mm.mutual(F_qs, F_ds, F_qr, F_dr)
+            F_qm = F_m[0]
+            i_qs, i_ds, i_qr, i_dr = mm.currents(F_qs, F_ds, F_qr, F_dr, F_m)
             w_e = w_r + (-a_r_m * (F_qr - F_qm) + K_ALIGN * F_qr) / F_dr
             w_cmd = cmd(t)
             T_star, dy[9] = spd.output(w_cmd, w_m, y[9])
@@ -211,24 +213,27 @@ def make_rhs(sys: DriveSystem, mode: Mode):
             v_qs, v_ds = regulator_voltages(reg, L_T, e_q, e_d, y[10], y[11], i_qs, i_ds, w_e)
             dy[10], dy[11] = e_q, e_d
             dy[0], dy[1], dy[2], dy[3] = mm.flux_derivatives(F_qs, F_ds, F_qr, F_dr,
-                                                             v_qs, v_ds, w_e, w_r)
+                                                             v_qs, v_ds, w_e, w_r, F_m=F_m)
             T_main = mm.torque(F_qs, F_ds, i_qs, i_ds)
             T_e += T_main
             P_main = 1.5 * (v_qs * i_qs + v_ds * i_ds)
             i_th += i_qs
             dy[16] = P_main
             dy[18] = mm.copper_loss(i_qs, i_ds, i_qr, i_dr)
-            out.update(T_e_main=T_main, omega_e_main=w_e, i_qs_main=i_qs, i_ds_main=i_ds,
-                       v_qs_main=v_qs, v_ds_main=v_ds, T_star=T_star, omega_cmd=w_cmd,
-                       P_in_main=P_main)
+            if out is not None:
+                out.update(T_e_main=T_main, omega_e_main=w_e, i_qs_main=i_qs, i_ds_main=i_ds,
+                           v_qs_main=v_qs, v_ds_main=v_ds, T_star=T_star, omega_cmd=w_cmd,
+                           P_in_main=P_main)
         # --- auxiliary machine, VOC plugging (§3.2) --------------------------------
         c = 0.0
         if aux is not None:
             F_qs, F_ds, F_qr, F_dr = y[4], y[5], y[6], y[7]
-            i_qs, i_ds, i_qr, i_dr = ma.currents(F_qs, F_ds, F_qr, F_dr)
+            F_ma = ma.mutual(F_qs, F_ds, F_qr, F_dr)
+            i_qs, i_ds, i_qr, i_dr = ma.currents(F_qs, F_ds, F_qr, F_dr, F_ma)
             T_aux = ma.torque(F_qs, F_ds, i_qs, i_ds)
             T_e += T_aux
-            out.update(T_e_aux=T_aux, i_qs_aux=i_qs, i_ds_aux=i_ds)
+            if out is not None:
+                out.update(T_e_aux=T_aux, i_qs_aux=i_qs, i_ds_aux=i_ds)
             dy[19] = ma.copper_loss(i_qs, i_ds, i_qr, i_dr)
         # --- batteries ------------------------------------------------------------
         if aux is not None and mode.aux_on and aux.separate_pack:
@@ -237,46 +242,44 @@ def make_rhs(sys: DriveSystem, mode: Mode):
             v_aux = aux.voltage_ratio * V2
             dy[14], dy[15] = b2.derivatives(i2, y[14])
             dy[23] = V2 * i2
-            out.update(v_batt_2=V2, i_batt_2=i2)
+            if out is not None:
+                out.update(v_batt_2=V2, i_batt_2=i2)
         elif aux is not None and mode.aux_on:
             c = 1.5 * k_aux * i_qs
             i_th += i_qs
         V1, i1 = _solve_battery(b1, P_main, c, y[12], y[13], coupling, i_th)
         dy[12], dy[13] = b1.derivatives(i1, y[12])
         dy[22] = V1 * i1
-        out.update(v_batt_1=V1, i_batt_1=i1)
+        if out is not None:
+            out.update(v_batt_1=V1, i_batt_1=i1)
         if b2 is not None and not (aux is not None and mode.aux_on):
             V2 = b2.voltage(0.0, y[14], y[15])
             dy[14] = -y[14] * b2.inv_tau
-            out["v_batt_2"] = V2
-        if aux is not None:
-            if mode.aux_on:
-                if not aux.separate_pack:
-                    v_aux = k_aux * V1
-                P_aux = 1.5 * v_aux * i_qs
-                dy[4], dy[5], dy[6], dy[7] = ma.flux_derivatives(
-                    F_qs, F_ds, F_qr, F_dr, v_aux, 0.0, mode.aux_omega_e, w_r)
-                dy[17] = P_aux
+            if out is not None:
+                out["v_batt_2"] = V2
+        if aux is not None and mode.aux_on:  # off: disconnected and unexcited, F stays 0
+            if not aux.separate_pack:
+                v_aux = k_aux * V1
+            P_aux = 1.5 * v_aux * i_qs
+            dy[4], dy[5], dy[6], dy[7] = ma.flux_derivatives(
+                F_qs, F_ds, F_qr, F_dr, v_aux, 0.0, mode.aux_omega_e, w_r, F_m=F_ma)
+            dy[17] = P_aux
+            if out is not None:
                 out.update(omega_e_aux=mode.aux_omega_e, v_qs_aux=v_aux, P_in_aux=P_aux)
-            else:
-                dy[4], dy[5], dy[6], dy[7] = ma.flux_derivatives(
-                    F_qs, F_ds, F_qr, F_dr, 0.0, 0.0, 0.0, w_r)
         # --- shaft ---------------------------------------------------------------
         if veh is not None:
-            a, P_dl = shaft_dynamics(veh, J_mot, T_e, w_m)
-            V_x = vehicle_speed(veh, w_m)
-            dy[20] = P_dl
-            dy[21] = road_load_force(veh, V_x) * V_x
+            a, dy[20], dy[21] = shaft_dynamics_with_load(veh, J_mot, T_e, w_m)
         else:
             a = (T_e - T_L_const) / J_mot
             dy[21] = T_L_const * w_m
         dy[8] = pp * a
         dy[24] = w_m
-        return dy, out
+        return dy
 
     def rhs(t, y):
+        mode.count["rhs"] += 1
         try:
-            return evaluate(t, y)[0]
+            return evaluate(t, y)
         except (ArithmeticError, ValueError) as exc:
             raise SimulationError(f"at t = {t:.6g} s ({_state_text(y)}): {exc}") from exc
 

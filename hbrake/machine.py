@@ -232,16 +232,22 @@ class DqModel:
         return (self.X_ml * (F_qs / self.X_ls + F_qr / self.X_lr),
                 self.X_ml * (F_ds / self.X_ls + F_dr / self.X_lr))
 
-    def currents(self, F_qs, F_ds, F_qr, F_dr):
-        """(i_qs, i_ds, i_qr, i_dr) from flux linkages, eqs 2.40–2.43 (corrected: F_dm on d)."""
-        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
+    def currents(self, F_qs, F_ds, F_qr, F_dr, F_m=None):
+        """(i_qs, i_ds, i_qr, i_dr) from flux linkages, eqs 2.40–2.43 (corrected: F_dm on d).
+
+        ``F_m = (F_qm, F_dm)`` may be passed when already computed.
+        """
+        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
         return ((F_qs - F_qm) / self.X_ls, (F_ds - F_dm) / self.X_ls,
                 (F_qr - F_qm) / self.X_lr, (F_dr - F_dm) / self.X_lr)
 
     def flux_derivatives(self, F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, omega_r,
-                         v_qr=0.0, v_dr=0.0):
-        """dF/dt of eqs 2.46–2.49 (derived signs) in a frame rotating at ``omega_e``."""
-        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
+                         v_qr=0.0, v_dr=0.0, F_m=None):
+        """dF/dt of eqs 2.46–2.49 (derived signs) in a frame rotating at ``omega_e``.
+
+        ``F_m = (F_qm, F_dm)`` may be passed when already computed.
+        """
+        F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
         w_b, w_sl = self.w_b, omega_e - omega_r
         return (w_b * v_qs - omega_e * F_ds - self.a_s * (F_qs - F_qm),
                 w_b * v_ds + omega_e * F_qs - self.a_s * (F_ds - F_dm),

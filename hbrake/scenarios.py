@@ -33,8 +33,10 @@ SECTIONS = {"plug": ("plug", "machine_aux"),
             "hybrid": ("foc", "hybrid", "machine_main", "machine_aux")}
 T_LIMIT = 60.0
 """Longest braking simulated (s); a drive that has not stopped by then is an error."""
-DT_OUT = {"plug": 1e-4, "regen": 1e-3, "hybrid": 1e-3}
-"""Spacing of the uniform output grid (s); solver steps are added to it."""
+DT_OUT = {"plug": (1e-4, 1e-4), "regen": (2e-3, 1e-3), "hybrid": (2e-3, 5e-4)}
+"""Spacing of the uniform output grid (s) before and after the brake command: at least 30
+samples per period of the fastest oscillation seen (the plugged machine's 60 Hz stator
+transient in hybrid; 120 Hz and more in plug)."""
 
 
 def entries(scenario: str) -> dict:
@@ -253,17 +255,19 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
 
 # --- sampling -------------------------------------------------------------------------
 
-def _sample(sys: DriveSystem, segs: list[Segment], dt: float):
-    """Sample states and outputs on a uniform grid plus the solver's own steps."""
+def _sample(sys: DriveSystem, segs: list[Segment], dts: tuple[float, float], t_brake: float):
+    """Sample states and outputs on a uniform grid plus each segment's end points."""
     rows_t, rows_y, rows_o, rows_aux = [], [], [], []
     for seg in segs:
         s = seg.sol
         t0, t1 = s.t[0], s.t[-1]
+        dt = dts[0] if t1 <= t_brake else dts[1]
         grid = np.arange(math.ceil(t0 / dt) * dt, t1, dt)
-        t = np.union1d(grid[(grid > t0) & (grid < t1)], s.t)
+        t = np.union1d(grid[(grid > t0) & (grid < t1)], [t0, t1])
         Y = s.sol(t)
         for k, tk in enumerate(t):
-            _, out = seg.evaluate(tk, Y[:, k])
+            out = {}
+            seg.evaluate(tk, Y[:, k], out)
             rows_t.append(tk)
             rows_y.append(Y[:, k])
             rows_o.append(out)
@@ -449,7 +453,7 @@ def run(scenario: str, overrides: dict | None = None, *, rtol: float = 1e-8) -> 
     v = resolve(scenario, overrides)
     sys = build(scenario, v)
     segs, t_brake, t_stop, counter = _simulate(scenario, sys, v, rtol)
-    t, Y, O, aux_on = _sample(sys, segs, DT_OUT[scenario])
+    t, Y, O, aux_on = _sample(sys, segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     df = _frame(sys, t, Y, O, aux_on, t_stop, max(t_after, 0.0))
     return Result(scenario, df, v, metrics(scenario, sys, segs, df, t_brake, t_stop, counter))

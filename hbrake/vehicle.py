@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
@@ -103,22 +104,22 @@ class VehicleParameters:
             raise ParameterError(f"{path}: missing table [values]")
         return build(cls, dict(values), f"{path}")
 
-    @property
+    @cached_property
     def r_eff(self) -> float:
         """Effective rolling radius r_w (1 − s_x) (m): V_x = r_eff ω_m / g_dr, eq. 2.9."""
         return self.r_w * (1.0 - self.s_x)
 
-    @property
+    @cached_property
     def J_shaft(self) -> float:
         """Vehicle inertia seen at the motor shaft, m_v r_eff² / g_dr² (kg·m²)."""
         return self.m_v * (self.r_eff / self.g_dr) ** 2
 
-    @property
+    @cached_property
     def k_aero(self) -> float:
         """Aerodynamic coefficient ρ C_d A_f / 2 of eq. 2.4 (N·s²/m²)."""
         return 0.5 * self.rho * self.C_d * self.A_f
 
-    @property
+    @cached_property
     def F_roll_flat(self) -> float:
         """Rolling resistance on a flat road f_r m_v g, eq. 2.5 with α = 0 (N)."""
         return self.f_r * self.m_v * self.g
@@ -241,6 +242,15 @@ def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float,
                    omega_m: float) -> tuple[float, float]:
     """Motor-shaft acceleration and drive-line loss: ``(domega_m_dt rad/s², P_loss W)``.
 
+    See :func:`shaft_dynamics_with_load`, which also returns the road-load power.
+    """
+    return shaft_dynamics_with_load(p, J_motor, T_e, omega_m)[:2]
+
+
+def shaft_dynamics_with_load(p: VehicleParameters, J_motor: float, T_e: float,
+                             omega_m: float) -> tuple[float, float, float]:
+    """``(domega_m_dt rad/s², P_loss W, road-load power F_L V_x W)`` of the drive line.
+
     ``J_motor`` (kg·m², ≥ 0) is everything on the motor side of the gear (the rotors),
     ``T_e`` the sum of the motor torques (N·m). With the wheel side reflected to the shaft
     without efficiency, ``J_w' = J_shaft`` and ``T_L' = r_eff F_L(V_x) / g_dr``, and the
@@ -284,7 +294,7 @@ def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float,
     else:  # braking: the wheels drive the shaft
         a = (T_e - eta * T_L) / (J_motor + eta * J_w)
         loss = abs((T_e - J_motor * a) * omega_m) * (1.0 / eta - 1.0)
-    return a, loss
+    return a, loss, T_L * omega_m
 
 
 def kinetic_energy(p: VehicleParameters, J_motor: float, omega_m: float) -> float:
