@@ -55,11 +55,10 @@ def _cmd_compare(args) -> int:
 
     metrics = {s: run(s).metrics for s in SCENARIOS}
     metrics["free_acceleration"] = free_acceleration_metrics()
-    table = compare(metrics)
-    with __import__("pandas").option_context("display.width", 200, "display.max_rows", None,
-                                             "display.max_columns", None,
-                                             "display.max_colwidth", 40):
-        print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    table = compare(metrics)[["id", "figure", "thesis", "ours", "unit", "ratio", "verdict"]]
+    print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    counts = table.verdict.value_counts()
+    print(", ".join(f"{n} {v}" for v, n in counts.items()))
     return 0
 
 

@@ -222,3 +222,13 @@ def test_cli_params_lists_sources(capsys):
     assert cli.main(["params", "hybrid"]) == 0
     out = capsys.readouterr().out
     assert "hybrid.R_ext" in out and "Mahapatra 2015, §4.2" in out and "allowed" in out
+
+
+def test_cli_compare_prints_every_thesis_row(capsys):
+    from hbrake.thesis import thesis_values
+
+    assert cli.main(["compare"]) == 0
+    out = capsys.readouterr().out
+    for row_id in thesis_values().id:
+        assert row_id in out
+    assert "reproduced" in out
