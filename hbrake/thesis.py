@@ -283,3 +283,54 @@ def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = 
                     "metric": r["metric"], "ours": ours, "ratio": ratio, "tolerance": tol,
                     "verdict": verdict})
     return pd.DataFrame(out)
+
+
+# --- the thesis's claims, ReScience-style status ------------------------------------
+
+STATUSES = ("full", "partial", "not reproduced")
+
+
+def claims(results: dict) -> pd.DataFrame:
+    """Replication status of each qualitative claim of the thesis, decided from our runs.
+
+    ``results`` maps ``plug``, ``regen`` and ``hybrid`` to :class:`hbrake.scenarios.Result`.
+    Each row: the claim, where the thesis makes it, the evidence (our numbers) and a
+    status — ``full`` when the claim holds in our simulation, ``partial`` when it holds
+    only in part (stated in the evidence), ``not reproduced`` otherwise.
+    """
+    p, r, h = (results[s].metrics for s in ("plug", "regen", "hybrid"))
+    df = results["regen"].frame
+    brk = df[(df.time_s > r["t_brake_s"]) & (df.time_s < r["t_stop_s"])]
+    gen = brk[brk.T_e_main_Nm < 0.0]
+    neg_slip = float((gen.slip_main < 0.0).mean())
+    rows = [
+        ("Plug braking stops faster than regenerative braking", "§3.4",
+         f"braking {p['braking_duration_s']:.3f} s (plug) vs {r['braking_duration_s']:.3f} s (regen)",
+         "full" if p["braking_duration_s"] < r["braking_duration_s"] else "not reproduced"),
+        ("Plugging draws energy from the battery (none is regenerated)", "§3.2.2",
+         f"energy to battery {p['energy_to_battery_j'] / 1e3:.2f} kJ while plugging",
+         "full" if p["energy_to_battery_j"] < 0.0 else "not reproduced"),
+        ("Regenerative braking runs at negative slip", "§3.3.3 (Fig. 3.14)",
+         f"slip < 0 in {100 * neg_slip:.1f} % of the braking samples with T_e < 0",
+         "full" if neg_slip == 1.0 else ("partial" if neg_slip > 0.5 else "not reproduced")),
+        ("Regenerative braking returns energy (SOC rises)", "§3.3.3 (Fig. 3.19)",
+         f"net {r['energy_to_battery_j'] / 1e3:.2f} kJ to the battery, peak charging power "
+         f"{-r['p_batt_peak_charge_w'] / 1e3:.1f} kW",
+         "full" if r["energy_to_battery_j"] > 0.0 else
+         ("partial" if r["p_batt_peak_charge_w"] < 0.0 else "not reproduced")),
+        ("Hybrid braking shortens the stop compared with regeneration alone", "§4.3 (Fig. 4.2)",
+         f"braking {h['braking_duration_s']:.3f} s (hybrid) vs {r['braking_duration_s']:.3f} s (regen)",
+         "full" if h["braking_duration_s"] < r["braking_duration_s"] else "not reproduced"),
+        ("Hybrid braking has the larger peak braking torque", "§4.3 (Fig. 4.3)",
+         f"{h['torque_peak_braking_nm']:.0f} N m (hybrid) vs {r['torque_peak_braking_nm']:.0f} N m (regen)",
+         "full" if h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"] else "not reproduced"),
+        ("Hybrid braking reduces the peak battery charge current", "§4.3 (Fig. 4.5)",
+         f"{h['i_batt_peak_charge_a']:.1f} A (hybrid) vs {r['i_batt_peak_charge_a']:.1f} A (regen)",
+         "full" if abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"]) else "not reproduced"),
+        ("Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
+         "§4.3 (Figs 4.6–4.7)",
+         f"net {h['energy_to_battery_j'] / 1e3:.2f} kJ (hybrid) vs {r['energy_to_battery_j'] / 1e3:.2f} kJ (regen)",
+         "full" if 0.0 < h["energy_to_battery_j"] < r["energy_to_battery_j"] else
+         ("partial" if h["energy_to_battery_j"] < r["energy_to_battery_j"] else "not reproduced")),
+    ]
+    return pd.DataFrame(rows, columns=["claim", "thesis", "evidence", "status"])
