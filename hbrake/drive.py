@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -74,7 +75,7 @@ class SpeedCommand:
             return max(0.0, self.value_at_brake - self.decel * (t - self.t_brake))
         return self.peak * min(t / self.t_ramp, 1.0)
 
-    @property
+    @cached_property
     def value_at_brake(self) -> float:
         """Command at the brake instant (rad/s)."""
         return self.peak * min(self.t_brake / self.t_ramp, 1.0)
@@ -155,7 +156,10 @@ def _solve_battery(b: BatteryModel, P: float, c: float, i_star: float, it: float
     V_0 = b.voltage(0.0, i_star, it)
     if coupling == "thesis":
         i = i_thesis
-        return V_0 - b.R * i, i
+        V = V_0 - b.R * i
+        if not 0.0 <= V <= b.V_max:
+            b.voltage(i, i_star, it)  # raises BatteryDomainError with the full message
+        return V, i
     bq = V_0 - b.R * c
     disc = bq * bq - 4.0 * b.R * P
     if disc < 0.0:
@@ -163,7 +167,11 @@ def _solve_battery(b: BatteryModel, P: float, c: float, i_star: float, it: float
                          f"R = {b.R:g} ohm)")
     V = 0.5 * (bq + math.sqrt(disc))
     i = P / V + c
-    return b.voltage(i, i_star, it), i
+    # V = V_0 - R i exactly (the model is affine in i); check the terminal-voltage limit.
+    V = V_0 - b.R * i
+    if not 0.0 <= V <= b.V_max:
+        b.voltage(i, i_star, it)  # raises BatteryDomainError with the full message
+    return V, i
 
 
 def make_rhs(sys: DriveSystem, mode: Mode):
