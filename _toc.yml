@@ -12,6 +12,10 @@
 format: jb-book
 root: book/intro
 parts:
+  - caption: Models
+    chapters:
+      - file: book/ch2_models
+      - file: book/app3_pack_scaling
   - caption: Back matter
     chapters:
       - file: book/references
