@@ -16,6 +16,9 @@ parts:
     chapters:
       - file: book/ch2_models
       - file: book/app3_pack_scaling
+  - caption: Beyond the thesis
+    chapters:
+      - file: book/assumptions
   - caption: Back matter
     chapters:
       - file: book/references
