@@ -15,6 +15,7 @@ parts:
   - caption: Models
     chapters:
       - file: book/ch2_models
+      - file: book/ch3_braking
       - file: book/app3_pack_scaling
   - caption: Beyond the thesis
     chapters:
