@@ -16,10 +16,12 @@ parts:
     chapters:
       - file: book/ch2_models
       - file: book/ch3_braking
+      - file: book/ch4_hybrid
       - file: book/app3_pack_scaling
   - caption: Beyond the thesis
     chapters:
       - file: book/assumptions
+      - file: book/reproduction
   - caption: Back matter
     chapters:
       - file: book/references
