@@ -20,6 +20,7 @@ parts:
       - file: book/app3_pack_scaling
   - caption: Beyond the thesis
     chapters:
+      - file: book/errata
       - file: book/assumptions
       - file: book/reproduction
   - caption: Back matter
