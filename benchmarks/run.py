@@ -13,7 +13,8 @@ from hbrake.scenarios import SCENARIOS, run
 
 TARGET_S = {"plug": 0.1, "regen": 0.3, "hybrid": 0.5}
 RTOL = 1e-8
-SKIP = {"rhs_evaluations", "ledger_residual", "energy_coupling_mismatch_j"}
+SKIP = {"rhs_evaluations", "ledger_residual", "energy_coupling_mismatch_j",
+        "energy_coupling_mismatch_braking_j"}
 """Not results: solver statistics, and quantities that are zero up to round-off."""
 
 

@@ -66,13 +66,31 @@ class SpeedController:
         w = abs(omega_m)
         return self.T_max if w * self.T_max <= self.P_max else self.P_max / w
 
-    def output(self, omega_cmd: float, omega_m: float, x_w: float):
-        """(T*, dx_w/dt): limited torque command and the integrator derivative."""
+    def output(self, omega_cmd: float, omega_m: float, x_w: float,
+               brake_limit: float = math.inf):
+        """(T*, dx_w/dt): limited torque command and the integrator derivative.
+
+        ``brake_limit`` (N·m, ≥ 0) further bounds the braking torque (see
+        :func:`regenerative_torque_limit`).
+        """
         e = omega_cmd - omega_m
         T_u = self.K_p * e + x_w
         lim = self.torque_limit(omega_m)
-        T = lim if T_u > lim else (-lim if T_u < -lim else T_u)
+        low = -min(lim, brake_limit)
+        T = lim if T_u > lim else (low if T_u < low else T_u)
         return T, self.K_i * e + self.K_aw * (T - T_u)
+
+
+def regenerative_torque_limit(lambda_dr: float, omega_r: float, P: int, R_r: float) -> float:
+    """Largest braking torque that keeps omega_e >= 0 (§3.3.1), in N·m.
+
+    Under rotor-flux orientation the slip frequency is
+    ``omega_e - omega_r = (4 R_r / (3 P)) T_e / lambda_dr**2`` (from eqs 3.3, 3.7 and
+    ``d lambda_qr/dt = 0``), so ``omega_e >= 0`` while braking means
+    ``|T_e| <= 3/2 · P/2 · lambda_dr**2 · omega_r / R_r``: the thesis's condition
+    "ensuring that the direction of omega_e is not negative" for regeneration.
+    """
+    return 0.75 * P * lambda_dr * lambda_dr * max(omega_r, 0.0) / R_r
 
 
 def i_qs_command(T_e_star: float, lambda_dr: float, P: int, L_r: float, L_m: float) -> float:

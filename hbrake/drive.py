@@ -16,7 +16,11 @@ share only the shaft (``omega_r``, same pole number) and the battery.
 
 Battery coupling (``coupling``): ``power`` — ideal inverters, the battery current is
 ``sum 3/2 (v_qs i_qs + v_ds i_ds) / V_batt`` (solved with the battery's ``V = V_0 − R i``
-as a quadratic); ``thesis`` — ``i = sum i_qs`` as printed (§3.2.1, §3.3.1).
+as a quadratic); ``thesis`` — ``i = sum i_qs`` as printed (§3.2.1, §3.3.1), the auxiliary
+machine's i_qs added as it is, without the step-down ratio (the thesis sums the currents).
+
+The inverter is ideal and has no voltage limit (the thesis bypasses it): the regulator's
+|v_dq| is not bounded by the battery voltage.
 
 State vector (fixed layout; unused parts stay zero): see ``IDX``. The last entries
 integrate the energy ledger: machine input energies, copper losses, drive-line loss,
@@ -34,7 +38,7 @@ from scipy.integrate import solve_ivp
 
 from hbrake.battery import BatteryModel, BatteryParameters
 from hbrake.control import (CurrentRegulatorGains, SpeedController, i_ds_command,
-                            i_qs_command, regulator_voltages)
+                            i_qs_command, regenerative_torque_limit, regulator_voltages)
 from hbrake.machine import DqModel, InductionMachineParameters
 from hbrake.vehicle import VehicleParameters, shaft_dynamics_with_load
 
@@ -97,6 +101,8 @@ class FocDrive:
     lambda_dr_star: float
     """Rotor flux reference (Wb)."""
     command: SpeedCommand
+    omega_e_guard: bool = True
+    """Limit the braking torque so that omega_e stays >= 0 (§3.3.1)."""
 
 
 @dataclass(frozen=True)
@@ -192,6 +198,7 @@ def make_rhs(sys: DriveSystem, mode: Mode):
         L_T, L_r, L_m, P_m = pm.L_T, pm.L_r, pm.L_m, pm.P
         i_ds_ref = i_ds_command(main.lambda_dr_star, L_m)
         spd, reg, cmd = main.speed, main.regulator, main.command
+        guard, R_r_m = main.omega_e_guard, pm.R_r
     aux = sys.aux
     if aux is not None:
         ma = DqModel(aux.machine)
@@ -215,8 +222,11 @@ def make_rhs(sys: DriveSystem, mode: Mode):
             i_qs, i_ds, i_qr, i_dr = mm.currents(F_qs, F_ds, F_qr, F_dr, F_m)
             w_e = w_r + (-a_r_m * (F_qr - F_qm) + K_ALIGN * F_qr) / F_dr
             w_cmd = cmd(t)
-            T_star, dy[9] = spd.output(w_cmd, w_m, y[9])
-            i_qs_ref = i_qs_command(T_star, F_dr / w_b_m, P_m, L_r, L_m)
+            lam_dr = F_dr / w_b_m
+            brake_lim = (regenerative_torque_limit(lam_dr, w_r, P_m, R_r_m) if guard
+                         else math.inf)
+            T_star, dy[9] = spd.output(w_cmd, w_m, y[9], brake_lim)
+            i_qs_ref = i_qs_command(T_star, lam_dr, P_m, L_r, L_m)
             e_q, e_d = i_qs_ref - i_qs, i_ds_ref - i_ds
             v_qs, v_ds = regulator_voltages(reg, L_T, e_q, e_d, y[10], y[11], i_qs, i_ds, w_e)
             dy[10], dy[11] = e_q, e_d

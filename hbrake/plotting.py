@@ -154,15 +154,17 @@ def _rows(rows):
 
 def thesis_markers(ax, rows) -> list:
     """Draw rows of the thesis-values table (columns ``figure``, ``value``, ``unit``,
-    ``reading``): a ``crossing_time`` reading is a vertical line, anything else a
-    horizontal line, labelled ``"thesis Fig. <figure>: <value> <unit>"``. Rows without a
-    value (NaN) are skipped. Returns the artists."""
+    ``reading``): a time (a ``crossing_time`` reading, or any value in seconds) is a
+    vertical line, any other value a horizontal line, labelled
+    ``"thesis Fig. <figure>: <value> <unit>"``. Rows that are not a level on the axis —
+    ``change``, ``ratio`` and ``lower_bound`` readings — and rows without a value (NaN)
+    are skipped. Returns the artists."""
     out = []
     for r in _rows(rows):
         v = float(r["value"])
-        if math.isnan(v):
+        if math.isnan(v) or r.get("reading") in ("change", "ratio", "lower_bound"):
             continue
-        kind = "time" if r.get("reading") == "crossing_time" else "level"
+        kind = "time" if r.get("reading") == "crossing_time" or r.get("unit") == "s" else "level"
         out.append(mark_thesis(ax, v, kind=kind, figure=r.get("figure"), unit=r.get("unit")))
     return out
 

@@ -96,13 +96,14 @@ def _foc_drive(v: dict, J_total: float):
         regulator=CurrentRegulatorGains.from_pole_placement(m.L_T, v["foc.f_1"]),
         lambda_dr_star=v["foc.flux_pu"] * lam_rated,
         command=SpeedCommand(v["foc.omega_m_cmd"], v["foc.t_ramp"], v["foc.t_brake"],
-                             v["foc.decel_cmd"]))
+                             v["foc.decel_cmd"]),
+        omega_e_guard=v["foc.omega_e_guard"] == "on")
 
 
 def build(scenario: str, v: dict) -> DriveSystem:
     """The :class:`DriveSystem` of ``scenario`` for resolved inputs ``v``."""
     if scenario == "plug":
-        m = _aux_machine(v, v["plug.R_ext"])
+        m = _aux_machine(v, 0.0)  # R_ext is switched in at the brake command (_simulate)
         return DriveSystem(battery_1=thesis_pack_aux(),
                            aux=PlugDrive(m, v["plug.voltage_ratio"], 1.0),
                            load_torque=v["plug.load_pu"] * m.T_b, coupling=v["plug.coupling"],
@@ -188,12 +189,13 @@ def foc_initial_state(sys: DriveSystem, soc0: float) -> np.ndarray:
 
 # --- integration plan ---------------------------------------------------------------
 
-def _stop_event(t, y):
-    return y[IDX["omega_r"]]
+def _stop_event(omega_r_stop: float):
+    """Terminal event: the rotor (electrical) speed falls through ``omega_r_stop``."""
+    def stop(t, y):
+        return y[IDX["omega_r"]] - omega_r_stop
 
-
-_stop_event.terminal = True
-_stop_event.direction = -1
+    stop.terminal, stop.direction = True, -1
+    return stop
 
 
 def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
@@ -204,8 +206,12 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
         y = plug_initial_state(sys, v["plug.soc0"] / 100.0)
         w_b = sys.aux.machine.omega_b
         s1 = integrate(sys, Mode(True, w_b, counter), y, 0.0, t_brake, rtol=rtol)
-        s2 = integrate(sys, Mode(True, -w_b, counter), s1.sol.y[:, -1], t_brake,
-                       t_brake + T_LIMIT, events=[_stop_event], rtol=rtol)
+        # The external rotor resistance is inserted with the plugging (flux linkages, the
+        # states, are continuous through the switch).
+        braking = dataclasses.replace(sys, aux=dataclasses.replace(
+            sys.aux, machine=sys.aux.machine.with_external_rotor_resistance(v["plug.R_ext"])))
+        s2 = integrate(braking, Mode(True, -w_b, counter), s1.sol.y[:, -1], t_brake,
+                       t_brake + T_LIMIT, events=[_stop_event(0.0)], rtol=rtol)
         segs = [s1, s2]
     else:
         t_brake = v["foc.t_brake"]
@@ -214,6 +220,9 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
         bounds = sorted({b for b in cmd.breakpoints if 0.0 < b} | {t_brake})
         bounds.append(t_brake + T_LIMIT)
         aux_on = False
+        # "When the speed of the vehicle is nearly zero the supply to the machine is cut off"
+        # (§4.3): at foc.omega_stop; a mechanical device holds the vehicle after that.
+        stop_event = _stop_event(v["foc.omega_stop"] * sys.pole_pairs)
         frac = v.get("hybrid.engage_fraction", 1.0)
         w_aux = -sys.aux.machine.omega_b if sys.aux is not None else 0.0
         segs, t = [], 0.0
@@ -227,7 +236,7 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
                     aux_on = True
                 else:
                     engage_level = frac * w_brake
-            events = [_stop_event] if braking else []
+            events = [stop_event] if braking else []
             if engage_level is not None and not aux_on:
                 def engage(t, y, lvl=engage_level):
                     return y[IDX["omega_r"]] - lvl
@@ -427,6 +436,8 @@ def metrics(scenario: str, sys: DriveSystem, segs, df: pd.DataFrame, t_brake: fl
         "p_batt_peak_charge_w": float(min(brk.p_batt_W.min(), 0.0)),
         "v_batt_min_v": float(df.v_batt_V.min()),
         "v_batt_max_v": float(df.v_batt_V.max()),
+        "v_batt_min_braking_v": float(brk.v_batt_V.min()),
+        "v_batt_max_braking_v": float(brk.v_batt_V.max()),
         "v_batt_before_brake_v": float(before.v_batt_V.iloc[-1]),
         "v_batt_end_v": float(df.v_batt_V.iloc[-1]),
         "soc_initial_pct": float(df.soc_pct.iloc[0]),
@@ -442,6 +453,7 @@ def metrics(scenario: str, sys: DriveSystem, segs, df: pd.DataFrame, t_brake: fl
         "energy_drive_line_j": ys[IDX["E_dl"]] - yb[IDX["E_dl"]],
         "energy_load_j": ys[IDX["E_load"]] - yb[IDX["E_load"]],
         "energy_coupling_mismatch_j": led["coupling_mismatch_j"],
+        "energy_coupling_mismatch_braking_j": ledger(sys, yb, ys)["coupling_mismatch_j"],
         "ledger_residual": led["residual"],
         "rhs_evaluations": counter["rhs"],
     }

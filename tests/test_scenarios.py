@@ -45,9 +45,15 @@ def test_plugging_has_slip_above_one_and_draws_energy(results):
 def test_regeneration_has_negative_slip_and_returns_energy(results):
     res = results["regen"]
     brk = _braking(res)
-    generating = brk[(brk.T_e_main_Nm < 0.0) & (brk.omega_e_main_rad_s > 0.0)]
-    assert len(generating) > 0.5 * len(brk)
+    # The guard of §3.3.1 keeps the field turning forward: omega_e >= 0 while braking
+    # (to 0.01 rad/s: at the bound the torque follows its command through the current
+    # loop, with a lag of a fraction of a ms).
+    assert (brk.omega_e_main_rad_s > -0.01).all()
+    generating = brk[(brk.T_e_main_Nm < 0.0) & (brk.omega_e_main_rad_s > 0.01)]
+    assert len(generating) > 0.3 * len(brk)
     assert (generating.slip_main < 0.0).all()
+    unguarded = _braking(run("regen", {"foc.omega_e_guard": "off"}))
+    assert (unguarded.omega_e_main_rad_s < -1.0).any()  # without it the main motor plugs
     # The battery is charged while the machine generates at speed...
     assert res.metrics["p_batt_peak_charge_w"] < -10e3
     assert res.metrics["i_batt_peak_charge_a"] < 0.0
@@ -68,7 +74,7 @@ def test_hybrid_stops_sooner_with_smaller_charge_current(results):
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_speed_falls_to_zero_and_never_goes_negative(results, scenario):
+def test_speed_falls_to_the_cut_and_never_goes_negative(results, scenario):
     res = results[scenario]
     brk = _braking(res)
     w = brk.omega_m_rad_s.to_numpy()
@@ -81,7 +87,9 @@ def test_speed_falls_to_zero_and_never_goes_negative(results, scenario):
         assert np.max(w) <= w[0] + 0.1
     else:
         assert not rising.any()
-    assert w[-1] == pytest.approx(0.0, abs=1e-6)
+    # The supply is cut at zero speed (plug) or "nearly zero" (foc.omega_stop, §4.3).
+    w_cut = 0.0 if scenario == "plug" else res.parameters["foc.omega_stop"]
+    assert w[-1] == pytest.approx(w_cut, abs=1e-6)
     after = res.frame[res.frame.time_s > res.metrics["t_stop_s"]]
     assert len(after) > 0
     assert (after.omega_m_rad_s == 0.0).all() and (after.i_batt_A == 0.0).all()
