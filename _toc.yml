@@ -2,7 +2,7 @@
 # Paths are relative to the repository root and written without their extension.
 # Add chapters as new parts (or as chapters of an existing part) ABOVE "Back matter":
 #
-#   - caption: Models
+#   - caption: Thesis chapters
 #     chapters:
 #       - file: book/vehicle
 #       - file: book/machine
@@ -12,7 +12,7 @@
 format: jb-book
 root: book/intro
 parts:
-  - caption: Models
+  - caption: Thesis chapters
     chapters:
       - file: book/ch2_models
       - file: book/ch3_braking
