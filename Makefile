@@ -20,10 +20,10 @@ CHROMEDRIVER ?= /usr/bin/chromedriver
 JB_BUILD = $(VENV)/bin/jupyter-book build . -W -n --keep-going
 NOTEBOOKS = $(shell find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' -not -path '*/_build/*' 2>/dev/null | sort)
 
-.PHONY: help venv system-deps book test benchmark clean
+.PHONY: help venv system-deps book test benchmark clean notebooks
 
 help:
-	@echo "targets: book test benchmark clean venv system-deps"
+	@echo "targets: book test notebooks benchmark clean venv system-deps"
 
 venv: $(VENV)/.installed
 
@@ -66,6 +66,13 @@ test: $(VENV)/.installed system-deps
 	$(JB_BUILD)
 	@echo "== [4/4] browser check of _build/html"
 	$(PY) -m pytest -m browser -p no:cacheprovider tests/test_book_browser.py
+
+# Re-execute every notebook in place (after a model change), then drop the per-cell
+# execution timestamps so that the stored notebooks stay deterministic.
+notebooks: $(VENV)/.installed
+	@for nb in $(NOTEBOOKS); do echo "executing $$nb"; \
+	  (cd $$(dirname $$nb) && ../$(VENV)/bin/jupyter-execute --inplace $$(basename $$nb)) || exit 1; done
+	$(PY) book/_ext/strip_execution_metadata.py $(NOTEBOOKS)
 
 benchmark: $(VENV)/.installed
 	@if [ -f benchmarks/run.py ]; then $(PY) benchmarks/run.py; \
