@@ -31,6 +31,8 @@ SCENARIOS = ("plug", "regen", "hybrid")
 SECTIONS = {"plug": ("plug", "machine_aux"),
             "regen": ("foc", "machine_main"),
             "hybrid": ("foc", "hybrid", "machine_main", "machine_aux")}
+FIELD_AT_REST = 0.01
+"""|omega_e| (rad/s) below which the field counts as standing still (slip undefined)."""
 T_LIMIT = 60.0
 """Longest braking simulated (s); a drive that has not stopped by then is an error."""
 DT_OUT = {"plug": (1e-4, 1e-4), "regen": (2e-3, 1e-3), "hybrid": (2e-3, 5e-4)}
@@ -292,8 +294,10 @@ def _frame(sys: DriveSystem, t, Y, O, aux_on, t_stop, t_after):
     veh = sys.vehicle
 
     def slip(w_e):
+        # Not defined while the field stands still (|omega_e| <= FIELD_AT_REST: DC braking
+        # on the omega_e >= 0 bound, where omega_e is zero up to the current loop's lag).
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(np.abs(w_e) > 1e-9, (w_e - w_r) / w_e, np.nan)
+            return np.where(np.abs(w_e) > FIELD_AT_REST, (w_e - w_r) / w_e, np.nan)
 
     b1 = sys.battery_1
     df = pd.DataFrame({

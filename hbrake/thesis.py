@@ -302,9 +302,8 @@ def claims(results: dict) -> pd.DataFrame:
     p, r, h = (results[s].metrics for s in ("plug", "regen", "hybrid"))
     df = results["regen"].frame
     brk = df[(df.time_s > r["t_brake_s"]) & (df.time_s < r["t_stop_s"])]
-    # omega_e within 0.01 rad/s of zero is the field standing still (DC braking at the
-    # omega_e >= 0 bound); the slip there is not defined to a sign.
-    gen = brk[(brk.T_e_main_Nm < 0.0) & (brk.omega_e_main_rad_s.abs() > 0.01)]
+    # The slip is NaN while the field stands still (DC braking on the omega_e >= 0 bound).
+    gen = brk[(brk.T_e_main_Nm < 0.0) & brk.slip_main.notna()]
     neg_slip = float((gen.slip_main < 0.0).mean())
     rows = [
         ("Plug braking stops faster than regenerative braking", "§3.4",
