@@ -297,7 +297,8 @@ def make_rhs(sys: DriveSystem, mode: Mode):
     def rhs(t, y):
         mode.count["rhs"] += 1
         try:
-            return evaluate(t, y)
+            # Plain floats: several times faster than NumPy scalars in this arithmetic.
+            return evaluate(float(t), y.tolist())
         except (ArithmeticError, ValueError) as exc:
             raise SimulationError(f"at t = {t:.6g} s ({_state_text(y)}): {exc}") from exc
 

@@ -278,7 +278,7 @@ def _sample(sys: DriveSystem, segs: list[Segment], dts: tuple[float, float], t_b
         Y = s.sol(t)
         for k, tk in enumerate(t):
             out = {}
-            seg.evaluate(tk, Y[:, k], out)
+            seg.evaluate(float(tk), Y[:, k].tolist(), out)
             rows_t.append(tk)
             rows_y.append(Y[:, k])
             rows_o.append(out)
