@@ -146,11 +146,14 @@ def plug_initial_state(sys: DriveSystem, soc0: float) -> np.ndarray:
         i = m.currents(*F)
         return m.torque(F[0], F[1], i[0], i[1]), F, i
 
-    i_batt, V = 0.0, sys.battery_1.V_nom
+    V = sys.battery_1.V_nom
     for _ in range(100):
         v_qs = k * V
+
+        def f(w, v_qs=v_qs):
+            return torque_at(w, v_qs)[0] - sys.load_torque
+
         # Motoring branch between synchronous speed and the pull-out slip (s <= 0.5 here).
-        f = lambda w: torque_at(w, v_qs)[0] - sys.load_torque
         if f(0.5 * w_b) < 0.0:
             raise SimulationError(
                 f"at t = 0 s: no loaded steady state: the machine cannot carry "
@@ -161,7 +164,7 @@ def plug_initial_state(sys: DriveSystem, soc0: float) -> np.ndarray:
         V_new = b.voltage(i_new, i_new, it)
         if abs(V_new - V) < 1e-12 * V:
             break
-        V, i_batt = V_new, i_new
+        V = V_new
     else:
         raise SimulationError("plug initial steady state did not converge")
     y = np.zeros(N_STATES)

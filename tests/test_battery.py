@@ -286,7 +286,7 @@ def test_discharge_curve(name, c_rate):
     assert df.voltage_V.iloc[0] == pytest.approx(p.E_0 - (p.R + p.K) * i + p.A, rel=1e-14)
     # Every point except the zero end agrees with the model (i* = i), to round-off.
     m = BatteryModel(p)
-    for it, v in zip(df.capacity_Ah.iloc[:-1], df.voltage_V.iloc[:-1]):
+    for it, v in zip(df.capacity_Ah.iloc[:-1], df.voltage_V.iloc[:-1], strict=True):
         assert v == pytest.approx(m.voltage(i, i, it), rel=1e-13)
     # The last capacity is the root of eq. 2.52: brentq's xtol 1e-12 Ah times the slope
     # K Q (Q + i)/(Q - it)^2 there (< 6e3 V/Ah for these cases) gives < 6e-9 V.

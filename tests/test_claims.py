@@ -18,7 +18,7 @@ def test_every_claim_has_a_status_and_evidence(table):
 
 
 def test_default_statuses(table):
-    status = dict(zip(table.claim, table.status))
+    status = dict(zip(table.claim, table.status, strict=True))
     # These follow from the physics tests in test_scenarios.py.
     assert status["Plugging draws energy from the battery (none is regenerated)"] == "full"
     assert status["Hybrid braking shortens the stop compared with regeneration alone"] == "full"

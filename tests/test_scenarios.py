@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from hbrake import ParameterError, cli
-from hbrake.drive import SimulationError
 from hbrake.scenarios import SCENARIOS, entries, resolve, run
 
 JSON_KEYS = ("t_stop_s", "braking_duration_s", "stopping_distance_m", "torque_peak_braking_nm",
