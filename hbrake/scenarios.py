@@ -194,13 +194,13 @@ def foc_initial_state(sys: DriveSystem, soc0: float) -> np.ndarray:
 
 # --- integration plan ---------------------------------------------------------------
 
-def _stop_event(omega_r_stop: float):
-    """Terminal event: the rotor (electrical) speed falls through ``omega_r_stop``."""
-    def stop(t, y):
-        return y[IDX["omega_r"]] - omega_r_stop
+def _speed_falls_through(omega_r_level: float):
+    """Terminal event: the rotor (electrical) speed falls through ``omega_r_level``."""
+    def event(t, y):
+        return y[IDX["omega_r"]] - omega_r_level
 
-    stop.terminal, stop.direction = True, -1
-    return stop
+    event.terminal, event.direction = True, -1
+    return event
 
 
 def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
@@ -216,7 +216,7 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
         braking = dataclasses.replace(sys, aux=dataclasses.replace(
             sys.aux, machine=sys.aux.machine.with_external_rotor_resistance(v["plug.R_ext"])))
         s2 = integrate(braking, Mode(True, -w_b, counter), s1.sol.y[:, -1], t_brake,
-                       t_brake + T_LIMIT, events=[_stop_event(0.0)], rtol=rtol)
+                       t_brake + T_LIMIT, events=[_speed_falls_through(0.0)], rtol=rtol)
         segs = [s1, s2]
     else:
         t_brake = v["foc.t_brake"]
@@ -227,7 +227,7 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
         aux_on = False
         # "When the speed of the vehicle is nearly zero the supply to the machine is cut off"
         # (§4.3): at foc.omega_stop; a mechanical device holds the vehicle after that.
-        stop_event = _stop_event(v["foc.omega_stop"] * sys.pole_pairs)
+        stop_event = _speed_falls_through(v["foc.omega_stop"] * sys.pole_pairs)
         frac = v.get("hybrid.engage_fraction", 1.0)
         w_aux = -sys.aux.machine.omega_b if sys.aux is not None else 0.0
         segs, t = [], 0.0
@@ -243,10 +243,7 @@ def _simulate(scenario: str, sys: DriveSystem, v: dict, rtol: float):
                     engage_level = frac * w_brake
             events = [stop_event] if braking else []
             if engage_level is not None and not aux_on:
-                def engage(t, y, lvl=engage_level):
-                    return y[IDX["omega_r"]] - lvl
-                engage.terminal, engage.direction = True, -1
-                events.append(engage)
+                events.append(_speed_falls_through(engage_level))
             seg = integrate(sys, Mode(aux_on, w_aux, counter), y, t, t_next, events=events,
                             rtol=rtol)
             segs.append(seg)
