@@ -162,17 +162,13 @@ def _solve_battery(b: BatteryModel, P: float, c: float, i_star: float, it: float
     V_0 = b.voltage(0.0, i_star, it)
     if coupling == "thesis":
         i = i_thesis
-        V = V_0 - b.R * i
-        if not 0.0 <= V <= b.V_max:
-            b.voltage(i, i_star, it)  # raises BatteryDomainError with the full message
-        return V, i
-    bq = V_0 - b.R * c
-    disc = bq * bq - 4.0 * b.R * P
-    if disc < 0.0:
-        raise ValueError(f"battery cannot deliver {P:.6g} W (open-circuit {V_0:.6g} V, "
-                         f"R = {b.R:g} ohm)")
-    V = 0.5 * (bq + math.sqrt(disc))
-    i = P / V + c
+    else:
+        bq = V_0 - b.R * c
+        disc = bq * bq - 4.0 * b.R * P
+        if disc < 0.0:
+            raise ValueError(f"battery cannot deliver {P:.6g} W (open-circuit {V_0:.6g} V, "
+                             f"R = {b.R:g} ohm)")
+        i = P / (0.5 * (bq + math.sqrt(disc))) + c
     # V = V_0 - R i exactly (the model is affine in i); check the terminal-voltage limit.
     V = V_0 - b.R * i
     if not 0.0 <= V <= b.V_max:

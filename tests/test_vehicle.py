@@ -153,6 +153,16 @@ def test_J_shaft_is_kinetic_energy_equivalent(omega_m):
         0.5 * J_MOTOR * omega_m ** 2 + 0.5 * P.m_v * V ** 2, rel=1e-14)
 
 
+def _assert_energy_balance(p, J_motor, T_e, omega_m):
+    """T_e ω = d(KE)/dt + F_L V_x + P_loss with P_loss >= 0, to 1e-9 of the term sizes."""
+    a, loss = shaft_dynamics(p, J_motor, T_e, omega_m)
+    assert loss >= 0.0
+    V = vehicle_speed(p, omega_m)
+    terms = (_kinetic_power(p, J_motor, omega_m, a), road_load_force(p, V) * V, loss)
+    scale = abs(T_e * omega_m) + sum(abs(t) for t in terms)
+    assert abs(T_e * omega_m - sum(terms)) <= 1e-9 * scale
+
+
 @settings(max_examples=300, deadline=None)
 @given(T_e=st.floats(-2000.0, 2000.0), omega_m=st.floats(1e-3, 600.0),
        J_motor=st.floats(0.0, 3.0), eta=st.floats(0.5, 1.0))
@@ -164,25 +174,14 @@ def test_energy_conservation(T_e, omega_m, J_motor, eta):
     relative to the sum of the magnitudes leaves room and still catches any modelling
     slip (a misplaced η is a (1 − η) ≥ 0.05 error for Table I).
     """
-    p = dataclasses.replace(P, eta_dr=eta)
-    a, loss = shaft_dynamics(p, J_motor, T_e, omega_m)
-    assert loss >= 0.0
-    V = vehicle_speed(p, omega_m)
-    terms = (_kinetic_power(p, J_motor, omega_m, a), road_load_force(p, V) * V, loss)
-    scale = abs(T_e * omega_m) + sum(abs(t) for t in terms)
-    assert abs(T_e * omega_m - sum(terms)) <= 1e-9 * scale
+    _assert_energy_balance(dataclasses.replace(P, eta_dr=eta), J_motor, T_e, omega_m)
 
 
 @settings(max_examples=100, deadline=None)
 @given(T_e=st.floats(-2000.0, 2000.0), omega_m=st.floats(-600.0, -1e-3))
 def test_energy_conservation_reverse(T_e, omega_m):
     """Reverse motion: power flow is the sign of T_s ω, loss stays ≥ 0; tolerance as above."""
-    a, loss = shaft_dynamics(P, J_MOTOR, T_e, omega_m)
-    assert loss >= 0.0
-    V = vehicle_speed(P, omega_m)
-    terms = (_kinetic_power(P, J_MOTOR, omega_m, a), road_load_force(P, V) * V, loss)
-    scale = abs(T_e * omega_m) + sum(abs(t) for t in terms)
-    assert abs(T_e * omega_m - sum(terms)) <= 1e-9 * scale
+    _assert_energy_balance(P, J_MOTOR, T_e, omega_m)
 
 
 def test_braking_returns_eta_of_wheel_power():
