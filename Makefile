@@ -35,7 +35,7 @@ $(VENV)/.installed: requirements.lock pyproject.toml
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
 
-# Debian's Chromium + ChromeDriver for tests/test_book_browser.py (never a downloaded browser).
+# Debian's Chromium + ChromeDriver for tests/integration/test_book_browser.py (never a downloaded browser).
 system-deps:
 	@if [ -x $(CHROMIUM) ] && [ -x $(CHROMEDRIVER) ]; then \
 	  echo "system-deps: $(CHROMIUM) and $(CHROMEDRIVER) present"; \
@@ -65,7 +65,7 @@ test: $(VENV)/.installed system-deps
 	@echo "== [3/4] strict book build"
 	$(JB_BUILD)
 	@echo "== [4/4] browser check of _build/html"
-	$(PY) -m pytest -m browser -p no:cacheprovider tests/test_book_browser.py
+	$(PY) -m pytest -m browser -p no:cacheprovider tests/integration/test_book_browser.py
 
 # Re-execute every notebook in place (after a model change), then drop the per-cell
 # execution timestamps so that the stored notebooks stay deterministic.

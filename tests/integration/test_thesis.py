@@ -13,7 +13,7 @@ from hbrake.thesis import (COLUMNS, FREE_ACCELERATION_METRICS, METRICS, READINGS
                            THESIS_VALUES_CSV, TOLERANCE, compare, free_acceleration_metrics,
                            parse_metric, thesis_values)
 
-THESIS_TXT = Path(__file__).resolve().parents[1].parent / "shared" / "thesis" / "thesis.txt"
+THESIS_TXT = Path(__file__).resolve().parents[3] / "shared" / "thesis" / "thesis.txt"
 
 # The figures for which the thesis prose states at least one number. Figs 3.14, 3.16,
 # 3.17 and 3.18 are described in words only (negative slip, voltage "increases" and stays
