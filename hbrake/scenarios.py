@@ -447,6 +447,7 @@ def metrics(scenario: str, sys: DriveSystem, segs, df: pd.DataFrame, t_brake: fl
         "soc_initial_pct": float(df.soc_pct.iloc[0]),
         "soc_start_pct": 100.0 * (1.0 - yb[IDX["it_1"]] / sys.battery_1.Q),
         "soc_end_pct": float(df.soc_pct.iloc[-1]),
+        "soc_change_pct": float(df.soc_pct.iloc[-1]) - 100.0 * (1.0 - yb[IDX["it_1"]] / sys.battery_1.Q),
         "slip_initial": float(before[f"slip_{braking_machine}"].iloc[-1]),
         "energy_to_battery_j": -(E_batt(ys) - E_batt(yb)),
         "energy_loss_main_j": ((ys[IDX["E_cu_m"]] - yb[IDX["E_cu_m"]] + es["mag_main"])

@@ -64,7 +64,7 @@ SCENARIO_METRICS = (
     "i_batt_peak_charge_a", "i_batt_peak_discharge_a", "v_batt_min_v", "v_batt_max_v",
     "v_batt_min_braking_v", "v_batt_max_braking_v",
     "v_batt_before_brake_v", "v_batt_end_v", "p_batt_peak_charge_w", "soc_initial_pct",
-    "soc_start_pct", "soc_end_pct", "energy_to_battery_j", "energy_loss_main_j",
+    "soc_start_pct", "soc_end_pct", "soc_change_pct", "energy_to_battery_j", "energy_loss_main_j",
     "energy_loss_aux_j", "slip_initial", "i_rated_ratio", "ledger_residual",
 )
 """Metric names of a braking scenario's ``metrics`` dict (hbrake.scenarios)."""
