@@ -52,6 +52,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
+from hbrake.xp import namespace
 from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
 
 CELL_FILE = DATA_DIR / "cell_li_ion_3v3_2ah3.toml"
@@ -189,7 +190,7 @@ def thesis_pack_aux() -> BatteryParameters:
 # --- model, eqs 2.51–2.53 -----------------------------------------------------------
 
 class BatteryModel:
-    """Eqs 2.51–2.53 with plain-float coefficients (fast right-hand sides).
+    """Eqs 2.51–2.53 with the coefficients precomputed.
 
     States: ``i_star`` (A) and ``it`` (Ah); input: the current ``i`` (A, + = discharge).
     """
@@ -204,30 +205,52 @@ class BatteryModel:
         self.inv_tau = 1.0 / p.tau
         self.V_max = 2.0 * p.E_0
 
-    def voltage(self, i: float, i_star: float, it: float) -> float:
-        """Terminal voltage (V): eq. 2.52 if ``i_star > 0``, corrected eq. 2.51 otherwise.
+    def terminal_voltage(self, i, i_star, it):
+        """Terminal voltage (V) without domain checks: the model equation itself.
 
-        Raises :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``.
+        Eq. 2.52 (discharge) where ``i_star > 0``, corrected eq. 2.51 (charge) elsewhere;
+        any array namespace (:mod:`hbrake.xp`). The simulation checks the domain on
+        accepted steps (:meth:`domain_margins`), never inside a right-hand side.
         """
+        xp = namespace(i, i_star, it)
+        Q, KQ = self.Q, self.KQ
+        common = self.E_0 - self.R * i + self.A * xp.exp(-self.B * it)
+        discharge = common - KQ / (Q - it) * (it + i_star)
+        charge = common - KQ / (it + self.Q_10) * i_star - KQ / (Q - it) * it
+        return xp.where(i_star > 0.0, discharge, charge)
+
+    def domain_margins(self, V, it):
+        """Distances to the limits of §2.4, each ≥ 0 inside the domain.
+
+        ``(it, Q − it, V, 2 E_0 − V)``: extracted charge in Ah, voltage in V.
+        """
+        return it, self.Q - it, V, self.V_max - V
+
+    def check(self, V: float, i: float, i_star: float, it: float) -> None:
+        """Raise :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``."""
         Q = self.Q
         if not 0.0 <= it < Q:
             raise BatteryDomainError(
                 f"battery it = {it:.6g} Ah is outside [0, {Q:g}) Ah "
                 f"(SOC {100.0 * (1.0 - it / Q):.6g} %)", "it", it, 0.0, Q)
-        if i_star > 0.0:
-            v = (self.E_0 - self.R * i - self.KQ / (Q - it) * (it + i_star)
-                 + self.A * math.exp(-self.B * it))
-        else:
-            v = (self.E_0 - self.R * i - self.KQ / (it + self.Q_10) * i_star
-                 - self.KQ / (Q - it) * it + self.A * math.exp(-self.B * it))
-        if not 0.0 <= v <= self.V_max:
+        if not 0.0 <= V <= self.V_max:
             raise BatteryDomainError(
-                f"battery voltage V = {v:.6g} V is outside [0, {self.V_max:g}] V "
+                f"battery voltage V = {V:.6g} V is outside [0, {self.V_max:g}] V "
                 f"(i = {i:.6g} A, i* = {i_star:.6g} A, it = {it:.6g} Ah, "
-                f"SOC {100.0 * (1.0 - it / Q):.6g} %)", "V", v, 0.0, self.V_max)
+                f"SOC {100.0 * (1.0 - it / Q):.6g} %)", "V", V, 0.0, self.V_max)
+
+    def voltage(self, i: float, i_star: float, it: float) -> float:
+        """Terminal voltage (V) of :meth:`terminal_voltage`, checked, as a float.
+
+        Raises :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``.
+        """
+        if not 0.0 <= it < self.Q:
+            self.check(0.0, i, i_star, it)
+        v = float(self.terminal_voltage(i, i_star, it))
+        self.check(v, i, i_star, it)
         return v
 
-    def derivatives(self, i: float, i_star: float) -> tuple[float, float]:
+    def derivatives(self, i, i_star):
         """``(di*/dt in A/s, d(it)/dt in Ah/s)`` = ``((i − i*)/tau, i/3600)``."""
         return (i - i_star) * self.inv_tau, i / 3600.0
 

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 from hbrake._validate import positive
+from hbrake.xp import namespace
 
 
 @dataclass(frozen=True)
@@ -61,27 +62,28 @@ class SpeedController:
         K_p, K_i = 2.0 * bandwidth * J, bandwidth ** 2 * J
         return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
 
-    def torque_limit(self, omega_m: float) -> float:
+    def torque_limit(self, omega_m):
         """min(T_max, P_max/|omega_m|) (N·m), eq. 2.15."""
-        w = abs(omega_m)
-        return self.T_max if w * self.T_max <= self.P_max else self.P_max / w
+        xp = namespace(omega_m)
+        w = xp.abs(omega_m)
+        return xp.minimum(self.T_max, self.P_max / xp.maximum(w, self.P_max / self.T_max))
 
-    def output(self, omega_cmd: float, omega_m: float, x_w: float,
-               brake_limit: float = math.inf):
+    def output(self, omega_cmd, omega_m, x_w, brake_limit=math.inf):
         """(T*, dx_w/dt): limited torque command and the integrator derivative.
 
         ``brake_limit`` (N·m, ≥ 0) further bounds the braking torque (see
-        :func:`regenerative_torque_limit`).
+        :func:`regenerative_torque_limit`). The anti-windup is back-calculation:
+        ``dx_w/dt = K_i e + K_aw (T* − T_u)``, smooth in the state.
         """
+        xp = namespace(omega_cmd, omega_m, x_w, brake_limit)
         e = omega_cmd - omega_m
         T_u = self.K_p * e + x_w
         lim = self.torque_limit(omega_m)
-        low = -min(lim, brake_limit)
-        T = lim if T_u > lim else (low if T_u < low else T_u)
+        T = xp.clip(T_u, -xp.minimum(lim, brake_limit), lim)
         return T, self.K_i * e + self.K_aw * (T - T_u)
 
 
-def regenerative_torque_limit(lambda_dr: float, omega_r: float, P: int, R_r: float) -> float:
+def regenerative_torque_limit(lambda_dr, omega_r, P: int, R_r: float):
     """Largest braking torque that keeps omega_e >= 0 (§3.3.1), in N·m.
 
     Under rotor-flux orientation the slip frequency is
@@ -90,7 +92,8 @@ def regenerative_torque_limit(lambda_dr: float, omega_r: float, P: int, R_r: flo
     ``|T_e| <= 3/2 · P/2 · lambda_dr**2 · omega_r / R_r``: the thesis's condition
     "ensuring that the direction of omega_e is not negative" for regeneration.
     """
-    return 0.75 * P * lambda_dr * lambda_dr * max(omega_r, 0.0) / R_r
+    xp = namespace(lambda_dr, omega_r)
+    return 0.75 * P * lambda_dr * lambda_dr * xp.maximum(omega_r, 0.0) / R_r
 
 
 def i_qs_command(T_e_star: float, lambda_dr: float, P: int, L_r: float, L_m: float) -> float:
@@ -112,3 +115,35 @@ def regulator_voltages(g: CurrentRegulatorGains, L_T: float, e_q: float, e_d: fl
     k = g.K_r / g.tau_r
     return (g.K_r * e_q + k * x_q + omega_e * L_T * i_ds,
             g.K_r * e_d + k * x_d - omega_e * L_T * i_qs)
+
+
+@dataclass(frozen=True)
+class SpeedCommand:
+    """Trapezoidal speed command (mechanical rad/s): ramp up, hold, ramp down at the brake."""
+
+    peak: float
+    """Peak command (rad/s)."""
+    t_ramp: float
+    """Duration of the ramp from 0 to ``peak`` (s)."""
+    t_brake: float
+    """Brake command time (s)."""
+    decel: float
+    """Deceleration of the command after ``t_brake`` (rad/s²)."""
+
+    def __call__(self, t):
+        """The command at ``t`` (rad/s)."""
+        xp = namespace(t, self.peak, self.t_brake)
+        at_brake = self.peak * xp.minimum(self.t_brake / self.t_ramp, 1.0)
+        braking = xp.maximum(0.0, at_brake - self.decel * (t - self.t_brake))
+        return xp.where(t >= self.t_brake, braking, self.peak * xp.minimum(t / self.t_ramp, 1.0))
+
+    @property
+    def value_at_brake(self) -> float:
+        """Command at the brake instant (rad/s)."""
+        return self.peak * min(self.t_brake / self.t_ramp, 1.0)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times where the command has a kink (s): end of the ramp, brake, zero command."""
+        return (min(self.t_ramp, self.t_brake), self.t_brake,
+                self.t_brake + self.value_at_brake / self.decel)

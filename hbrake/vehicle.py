@@ -40,6 +40,9 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+import numpy as np
+
+from hbrake.xp import namespace
 from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
 
 V_EPS = 0.01
@@ -230,7 +233,7 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
     standstill, odd in ``V_x``. ``smooth=False`` is eq. 2.18 as printed (for V_x > 0).
     """
     F = p.F_roll_flat + p.k_aero * V_x * V_x
-    return F * math.tanh(V_x / V_EPS) if smooth else F
+    return F * namespace(V_x).tanh(V_x / V_EPS) if smooth else F
 
 
 def road_load_torque_wheel(p: VehicleParameters, V_x: float) -> float:
@@ -282,18 +285,17 @@ def shaft_dynamics_with_load(p: VehicleParameters, J_motor: float, T_e: float,
 
     Energy: ``T_e ω_m = d/dt(1/2 (J_motor + J_w') ω_m²) + F_L V_x + P_loss`` exactly.
     """
-    if J_motor < 0.0:
+    xp = namespace(J_motor, T_e, omega_m)
+    if xp is np and np.any(np.asarray(J_motor) < 0.0):  # a parameter: checked unless traced
         raise ParameterError(f"J_motor = {J_motor!r} is out of range: allowed [0, inf] kg m^2")
     eta, J_w, r_eff, g_dr = p.eta_dr, p.J_shaft, p.r_eff, p.g_dr
     T_L = r_eff * road_load_force(p, r_eff * omega_m / g_dr) / g_dr
-    forward = omega_m >= 0.0
-    sign_T_s = J_w * T_e + J_motor * T_L
-    if (sign_T_s >= 0.0) == forward:  # motoring: power flows from the shaft to the wheels
-        a = (T_e - T_L / eta) / (J_motor + J_w / eta)
-        loss = (1.0 - eta) * abs((T_e - J_motor * a) * omega_m)
-    else:  # braking: the wheels drive the shaft
-        a = (T_e - eta * T_L) / (J_motor + eta * J_w)
-        loss = abs((T_e - J_motor * a) * omega_m) * (1.0 / eta - 1.0)
+    # Motoring (power flows from the shaft to the wheels) or braking (the wheels drive it).
+    motoring = (J_w * T_e + J_motor * T_L >= 0.0) == (omega_m >= 0.0)
+    a = xp.where(motoring, (T_e - T_L / eta) / (J_motor + J_w / eta),
+                 (T_e - eta * T_L) / (J_motor + eta * J_w))
+    P_s = xp.abs((T_e - J_motor * a) * omega_m)
+    loss = xp.where(motoring, (1.0 - eta) * P_s, P_s * (1.0 / eta - 1.0))
     return a, loss, T_L * omega_m
 
 

@@ -1,0 +1,373 @@
+"""The parts of the braking drive, each with its own named states (thesis §2.2–§4).
+
+Every component is a frozen dataclass of parameters with
+
+* ``State``: a ``NamedTuple`` of its state names, ``ATOL`` the absolute tolerance of each;
+* an ``evaluate`` method: derivatives (a ``State`` of rates) and outputs from its states
+  plus explicit inputs from the other components.
+
+The methods are pure functions of their arguments, written once for every array
+namespace (:mod:`hbrake.xp`): limits are ``where``/``clip`` expressions, nothing raises
+and nothing branches on a state, so that the same code is evaluated on floats, traced by
+JAX (:mod:`hbrake.fast`) and evaluated on NumPy arrays over the whole output grid.
+Domain limits (battery voltage and charge) are *outputs* here and are checked on accepted
+steps by the integration (:mod:`hbrake.drive`), never inside a right-hand side.
+
+Components: :class:`FocMachine` (the main motor under field-oriented control, §3.3),
+:class:`PluggedMachine` (the auxiliary motor, voltage-oriented plugging, §3.2),
+:class:`Battery` with a coupling strategy (:class:`PowerCoupling`, :class:`ThesisCoupling`),
+:class:`VehicleShaft` and :class:`LoadShaft` (eq. 2.50 with the drive line of §2.2 or a
+constant load), and :class:`Ledger` (the energy flows, integrated).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
+
+from hbrake.battery import BatteryModel
+from hbrake.control import (
+    CurrentRegulatorGains,
+    SpeedCommand,
+    SpeedController,
+    i_qs_command,
+    regenerative_torque_limit,
+    regulator_voltages,
+)
+from hbrake.machine import DqModel
+from hbrake.vehicle import VehicleParameters, kinetic_energy, shaft_dynamics_with_load
+from hbrake.xp import namespace
+
+K_ALIGN = 200.0
+"""Gain (1/s) pulling lambda_qr of the main machine back to zero (field orientation)."""
+
+
+# --- the machines --------------------------------------------------------------------
+
+
+class FluxState(NamedTuple):
+    """Flux linkages per second of a machine, eqs 2.33–2.36 (V)."""
+
+    F_qs: Any
+    F_ds: Any
+    F_qr: Any
+    F_dr: Any
+
+
+class FocState(NamedTuple):
+    """The main machine's fluxes (V) and its controllers' integrators."""
+
+    F_qs: Any
+    F_ds: Any
+    F_qr: Any
+    F_dr: Any
+    x_w: Any
+    """Speed-PI integrator (N·m)."""
+    x_q: Any
+    """Integral of the q-current error (A·s)."""
+    x_d: Any
+    """Integral of the d-current error (A·s)."""
+
+
+class FocOutputs(NamedTuple):
+    """Signals of the main machine and its controller."""
+
+    T_e: Any
+    """Electromagnetic torque (N·m)."""
+    P_in: Any
+    """Electrical input power 3/2 (v_qs i_qs + v_ds i_ds) (W)."""
+    p_cu: Any
+    """Copper losses (W)."""
+    i_qs: Any
+    i_ds: Any
+    v_qs: Any
+    v_ds: Any
+    omega_e: Any
+    """Speed of the rotor-flux frame (rad/s)."""
+    T_star: Any
+    """Limited torque command (N·m)."""
+    omega_cmd: Any
+    """Speed command (mechanical rad/s)."""
+
+
+@dataclass(frozen=True)
+class FocMachine:
+    """The main machine in the rotor-flux frame with its speed and current controllers.
+
+    ``omega_e = omega_r + (R_r L_m/L_r) i_qs / lambda_dr`` written on the states (ideal flux
+    estimation, eqs 3.5–3.6), plus ``K_ALIGN F_qr / F_dr``, which holds ``lambda_qr = 0``
+    (eq. 3.3) against integration drift. Speed PI with the torque limit (Fig. 3.10, eq.
+    2.15) and, with ``guard``, the bound omega_e ≥ 0 (§3.3.1); torque and flux to current
+    commands (eqs 3.7, 3.8); synchronous current regulator (derived eqs 3.9–3.10). The
+    inverter is ideal and has no voltage limit.
+    """
+
+    State: ClassVar = FocState
+    ATOL: ClassVar = FocState(1e-6, 1e-6, 1e-6, 1e-6, 1e-6, 1e-9, 1e-9)
+    STATIC: ClassVar = ("guard",)
+
+    dq: DqModel
+    speed: SpeedController
+    regulator: CurrentRegulatorGains
+    command: SpeedCommand
+    i_ds_ref: float
+    """Flux current command λ_dr*/L_m, eq. 3.8 (A)."""
+    L_T: float
+    L_r: float
+    L_m: float
+    P: float
+    """Number of poles."""
+    guard: bool
+    """Limit the braking torque so that omega_e stays ≥ 0 (§3.3.1)."""
+
+    def evaluate(self, x: FocState, t, omega_r) -> tuple[FocState, FocOutputs]:
+        """Rates of :class:`FocState` and the outputs at time ``t`` and rotor speed ``omega_r``."""
+        xp = namespace(t, omega_r, *x)
+        dq = self.dq
+        F_m = dq.mutual(x.F_qs, x.F_ds, x.F_qr, x.F_dr)
+        i_qs, i_ds, i_qr, i_dr = dq.currents(x.F_qs, x.F_ds, x.F_qr, x.F_dr, F_m)
+        w_e = omega_r + (-dq.a_r * (x.F_qr - F_m[0]) + K_ALIGN * x.F_qr) / x.F_dr
+        w_cmd = self.command(t)
+        lam_dr = x.F_dr / dq.w_b
+        brake_lim = (regenerative_torque_limit(lam_dr, omega_r, self.P, dq.R_r) if self.guard
+                     else xp.inf)
+        T_star, dx_w = self.speed.output(w_cmd, omega_r / dq.pole_pairs, x.x_w, brake_lim)
+        e_q = i_qs_command(T_star, lam_dr, self.P, self.L_r, self.L_m) - i_qs
+        e_d = self.i_ds_ref - i_ds
+        v_qs, v_ds = regulator_voltages(self.regulator, self.L_T, e_q, e_d, x.x_q, x.x_d,
+                                        i_qs, i_ds, w_e)
+        dF = dq.flux_derivatives(x.F_qs, x.F_ds, x.F_qr, x.F_dr, v_qs, v_ds, w_e, omega_r,
+                                 F_m=F_m)
+        out = FocOutputs(T_e=dq.torque(x.F_qs, x.F_ds, i_qs, i_ds),
+                         P_in=1.5 * (v_qs * i_qs + v_ds * i_ds),
+                         p_cu=dq.copper_loss(i_qs, i_ds, i_qr, i_dr), i_qs=i_qs, i_ds=i_ds,
+                         v_qs=v_qs, v_ds=v_ds, omega_e=w_e, T_star=T_star, omega_cmd=w_cmd)
+        return FocState(*dF, dx_w, e_q, e_d), out
+
+    def magnetic_energy(self, x: FocState):
+        """Stored magnetic energy (J)."""
+        return self.dq.magnetic_energy(x.F_qs, x.F_ds, x.F_qr, x.F_dr)
+
+
+class PlugCurrents(NamedTuple):
+    """Signals of the plugged machine that do not depend on its supply voltage."""
+
+    T_e: Any
+    p_cu: Any
+    i_qs: Any
+    i_ds: Any
+    F_m: Any
+    """Magnetising flux linkages per second (F_qm, F_dm)."""
+
+
+@dataclass(frozen=True)
+class PluggedMachine:
+    """The auxiliary machine under voltage-oriented control (§3.2, Fig. 3.1).
+
+    ``v_qs = k_v · V_supply``, ``v_ds = 0`` in a frame at ``omega_e``: ``+omega_b`` while it
+    motors, ``-omega_b`` once plugged. ``on`` is 1 while connected and 0 while it is
+    disconnected and unexcited (its fluxes then stay at zero).
+    """
+
+    State: ClassVar = FluxState
+    ATOL: ClassVar = FluxState(1e-6, 1e-6, 1e-6, 1e-6)
+    STATIC: ClassVar = ()
+
+    dq: DqModel
+    k_v: float
+    """v_qs / supply voltage."""
+    omega_e: float
+    """Frame (supply) speed (rad/s)."""
+    on: float
+    """1 connected, 0 disconnected."""
+
+    def currents(self, x: FluxState) -> PlugCurrents:
+        """Torque, copper loss and stator currents from the fluxes (eqs 2.37–2.43)."""
+        dq = self.dq
+        F_m = dq.mutual(*x)
+        i_qs, i_ds, i_qr, i_dr = dq.currents(*x, F_m)
+        return PlugCurrents(dq.torque(x.F_qs, x.F_ds, i_qs, i_ds),
+                            dq.copper_loss(i_qs, i_ds, i_qr, i_dr), i_qs, i_ds, F_m)
+
+    def evaluate(self, x: FluxState, c: PlugCurrents, V_supply, omega_r):
+        """Rates of the fluxes and ``(v_qs, P_in)`` for the supply voltage ``V_supply``."""
+        v_qs = self.on * self.k_v * V_supply
+        dF = self.dq.flux_derivatives(*x, v_qs, 0.0, self.omega_e, omega_r, F_m=c.F_m)
+        return FluxState(*(self.on * d for d in dF)), (v_qs, 1.5 * v_qs * c.i_qs)
+
+    def magnetic_energy(self, x: FluxState):
+        """Stored magnetic energy (J)."""
+        return self.dq.magnetic_energy(*x)
+
+
+# --- batteries and their coupling to the machines --------------------------------------
+
+
+class BatteryState(NamedTuple):
+    """Filtered current i* (A) and extracted charge it (Ah), §2.4."""
+
+    i_star: Any
+    it: Any
+
+
+class BatteryOutputs(NamedTuple):
+    """Terminal voltage (V), current (A, + discharge) and the deliverability margin."""
+
+    V: Any
+    i: Any
+    margin: Any
+    """≥ 0 when the battery can deliver the demanded power (V²; see PowerCoupling)."""
+
+
+class Load(NamedTuple):
+    """What the machines ask of one battery."""
+
+    P: Any
+    """Power of the constant-power (FOC) loads (W)."""
+    c: Any
+    """Current of the loads whose voltage is proportional to the battery's (A)."""
+    i_thesis: Any
+    """The sum of the machines' i_qs (A), the thesis's printed coupling."""
+
+
+@dataclass(frozen=True)
+class PowerCoupling:
+    """Ideal inverters: the battery delivers ``P + c V`` at ``V = V_0 − R i``.
+
+    ``i = P / V + c`` with ``V = V_0 − R i`` is a quadratic in ``V``; its larger root is the
+    operating point (``margin`` = the discriminant, in V², is negative when the battery
+    cannot deliver ``P``).
+    """
+
+    name: ClassVar = "power"
+
+    def current(self, b: BatteryModel, V_0, load: Load):
+        """Battery current (A) and the margin (V²)."""
+        xp = namespace(V_0, *load)
+        bq = V_0 - b.R * load.c
+        disc = bq * bq - 4.0 * b.R * load.P
+        return load.P / (0.5 * (bq + xp.sqrt(xp.maximum(disc, 0.0)))) + load.c, disc
+
+
+@dataclass(frozen=True)
+class ThesisCoupling:
+    """The printed coupling ``i = Σ i_qs`` (§3.2.1, §3.3.1): not power-conserving."""
+
+    name: ClassVar = "thesis"
+
+    def current(self, b: BatteryModel, V_0, load: Load):
+        """Battery current (A) and the margin (always deliverable: ``V_0²``)."""
+        return load.i_thesis, V_0 * V_0
+
+
+COUPLINGS = {c.name: c for c in (PowerCoupling(), ThesisCoupling())}
+"""The battery couplings by name (``power``, ``thesis``)."""
+
+
+@dataclass(frozen=True)
+class Battery:
+    """A battery (eqs 2.51–2.53) behind its coupling to the machines."""
+
+    State: ClassVar = BatteryState
+    ATOL: ClassVar = BatteryState(1e-6, 1e-10)
+    STATIC: ClassVar = ("coupling",)
+
+    model: BatteryModel
+    coupling: PowerCoupling | ThesisCoupling
+
+    def evaluate(self, x: BatteryState, load: Load) -> tuple[BatteryState, BatteryOutputs]:
+        """Rates of the battery states and its outputs for ``load``."""
+        V_0 = self.model.terminal_voltage(0.0, x.i_star, x.it)
+        i, margin = self.coupling.current(self.model, V_0, load)
+        rates = BatteryState(*self.model.derivatives(i, x.i_star))
+        return rates, BatteryOutputs(V_0 - self.model.R * i, i, margin)
+
+
+# --- the shaft ---------------------------------------------------------------------------
+
+
+class ShaftState(NamedTuple):
+    """Rotor electrical speed (rad/s) and mechanical shaft angle (rad)."""
+
+    omega_r: Any
+    theta_m: Any
+
+
+class ShaftOutputs(NamedTuple):
+    """Drive-line loss and load power (W)."""
+
+    P_dl: Any
+    P_load: Any
+
+
+@dataclass(frozen=True)
+class VehicleShaft:
+    """Eq. 2.50 with the vehicle reflected to the motor shaft through the drive line (§2.2)."""
+
+    State: ClassVar = ShaftState
+    ATOL: ClassVar = ShaftState(1e-6, 1e-8)
+    STATIC: ClassVar = ("vehicle",)
+
+    vehicle: VehicleParameters
+    J_motors: float
+    """Rotor inertias on the shaft (kg·m²)."""
+    pole_pairs: float
+
+    def evaluate(self, x: ShaftState, T_e) -> tuple[ShaftState, ShaftOutputs]:
+        """Rates and powers for the sum ``T_e`` of the machine torques."""
+        w_m = x.omega_r / self.pole_pairs
+        a, P_dl, P_load = shaft_dynamics_with_load(self.vehicle, self.J_motors, T_e, w_m)
+        return ShaftState(self.pole_pairs * a, w_m), ShaftOutputs(P_dl, P_load)
+
+    def kinetic_energy(self, x: ShaftState):
+        """Kinetic energy of the rotors and the vehicle (J)."""
+        return kinetic_energy(self.vehicle, self.J_motors, x.omega_r / self.pole_pairs)
+
+
+@dataclass(frozen=True)
+class LoadShaft:
+    """Eq. 2.50 with a constant load torque (the plug scenario, §3.2)."""
+
+    State: ClassVar = ShaftState
+    ATOL: ClassVar = ShaftState(1e-6, 1e-8)
+    STATIC: ClassVar = ()
+
+    J_motors: float
+    T_L: float
+    """Load torque (N·m)."""
+    pole_pairs: float
+
+    def evaluate(self, x: ShaftState, T_e) -> tuple[ShaftState, ShaftOutputs]:
+        """Rates and powers for the sum ``T_e`` of the machine torques."""
+        w_m = x.omega_r / self.pole_pairs
+        a = (T_e - self.T_L) / self.J_motors
+        return ShaftState(self.pole_pairs * a, w_m), ShaftOutputs(0.0 * w_m, self.T_L * w_m)
+
+    def kinetic_energy(self, x: ShaftState):
+        """Kinetic energy of the rotors (J)."""
+        w_m = x.omega_r / self.pole_pairs
+        return 0.5 * self.J_motors * w_m * w_m
+
+
+# --- the energy ledger -------------------------------------------------------------------
+
+
+LEDGER_FLOWS = ("E_in_main", "E_in_aux", "E_cu_main", "E_cu_aux", "E_dl", "E_load",
+                "E_batt_1", "E_batt_2")
+"""The energies the ledger integrates (J): machine inputs, copper losses, drive-line loss,
+load work and battery terminal energies."""
+
+LedgerState = NamedTuple("LedgerState", [(n, Any) for n in LEDGER_FLOWS])  # type: ignore[misc]
+
+
+@dataclass(frozen=True)
+class Ledger:
+    """Integrates the power flows of the drive (J): the energy balance checks the model."""
+
+    State: ClassVar = LedgerState
+    ATOL: ClassVar = LedgerState(*(1e-6,) * len(LEDGER_FLOWS))
+    STATIC: ClassVar = ()
+
+    def evaluate(self, x, powers: dict) -> tuple[Any, None]:
+        """Rates: the powers (W) named by :data:`LEDGER_FLOWS` (absent flows are zero)."""
+        return LedgerState(*(powers.get(n, 0.0) for n in LEDGER_FLOWS)), None

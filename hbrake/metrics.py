@@ -1,0 +1,229 @@
+"""The one registry of the scalar results: name, unit, meaning, sign convention, function.
+
+The JSON output, the thesis comparison (:mod:`hbrake.thesis`), the tests and the book's
+metrics table all read :data:`REGISTRY`; no other place lists metric names.
+
+A braking metric is a function of a :class:`RunView` (the simulated run of one braking
+scenario); the free-acceleration metrics (§2.3.2) come from
+:func:`hbrake.thesis.free_acceleration_metrics` and are listed here with ``group =
+"free_acceleration"``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from hbrake.vehicle import thesis_table_i, vehicle_speed
+
+BATTERY_SIGN = "battery current and power: + discharge, − charge"
+
+
+@dataclass(frozen=True)
+class RunView:
+    """What a metric may read of one braking run."""
+
+    scenario: str
+    drive: Any
+    """The :class:`hbrake.drive.Drive` of the braking phase."""
+    frame: pd.DataFrame
+    y0: np.ndarray
+    """State at t = 0."""
+    y_brake: np.ndarray
+    """State at the brake command."""
+    y_stop: np.ndarray
+    """State at the supply cut (standstill)."""
+    t_brake: float
+    t_stop: float
+    evaluations: int
+    """Right-hand-side evaluations of the solver."""
+    ledger: dict
+    """:func:`hbrake.scenarios.ledger` from t = 0 to the stop."""
+    ledger_braking: dict
+    """The same from the brake to the stop."""
+
+    @cached_property
+    def braking(self) -> pd.DataFrame:
+        """Samples from the brake to the stop."""
+        f = self.frame
+        return f[(f.time_s >= self.t_brake) & (f.time_s <= self.t_stop)]
+
+    @cached_property
+    def before(self) -> pd.DataFrame:
+        """Samples before the brake."""
+        return self.frame[self.frame.time_s < self.t_brake]
+
+    def state(self, y: np.ndarray, name: str) -> float:
+        """The state ``part.name`` of ``y``."""
+        return float(y[self.drive.layout.index(name)])
+
+    def change(self, name: str) -> float:
+        """Change of the state ``part.name`` from the brake to the stop."""
+        return self.state(self.y_stop, name) - self.state(self.y_brake, name)
+
+    @property
+    def braking_machine(self):
+        """The machine that brakes alone or first: the auxiliary in plug, else the main."""
+        return self.drive.aux if self.scenario == "plug" else self.drive.main
+
+    @property
+    def braking_key(self) -> str:
+        """``aux`` or ``main``."""
+        return "aux" if self.scenario == "plug" else "main"
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One scalar result."""
+
+    name: str
+    """JSON key (the unit is its suffix)."""
+    unit: str
+    meaning: str
+    """One line."""
+    sign: str = ""
+    """Sign convention, where there is one."""
+    fn: Callable[[RunView], float] | None = None
+    """Value from a braking run (None: not a braking metric)."""
+    group: str = "braking"
+    """``braking`` or ``free_acceleration``."""
+    kind: str = "result"
+    """``result``, or ``numerics`` (round-off or solver statistics, not compared)."""
+
+
+def _soc(v: RunView, y) -> float:
+    return 100.0 * (1.0 - v.state(y, "battery_1.it") / v.drive.battery_1.model.Q)
+
+
+def _energy_loss(v: RunView, part: str) -> float:
+    m = getattr(v.drive, part)
+    if m is None:
+        return 0.0
+    mag = v.drive.stored_energies(v.y_stop)[f"mag_{part}"]
+    return v.change(f"ledger.E_cu_{part}") + float(mag)
+
+
+def _e_batt(v: RunView, y) -> float:
+    return v.state(y, "ledger.E_batt_1") + v.state(y, "ledger.E_batt_2")
+
+
+def _peak_discharge(v: RunView) -> float:
+    return float(max(v.braking.i_batt_A.max(), 0.0))
+
+
+def _min_or_nan(v: RunView, part: str, column: str) -> float:
+    return float(v.braking[column].min()) if getattr(v.drive, part) is not None else math.nan
+
+
+TORQUE = "motor convention: + motoring, − braking"
+
+REGISTRY: tuple[Metric, ...] = (
+    Metric("t_brake_s", "s", "brake command time", fn=lambda v: v.t_brake),
+    Metric("t_stop_s", "s", "supply cut at standstill (omega_m falls through omega_stop)",
+           fn=lambda v: v.t_stop),
+    Metric("braking_duration_s", "s", "time from the brake command to the stop",
+           fn=lambda v: v.t_stop - v.t_brake),
+    # Shaft angle turned while braking, through the drive line (Table I for the plug
+    # scenario, which has no vehicle: the distance the vehicle would cover).
+    Metric("stopping_distance_m", "m", "distance covered while braking (Table I drive line)",
+           fn=lambda v: vehicle_speed(getattr(v.drive.shaft, "vehicle", None)
+                                      or thesis_table_i(), v.change("shaft.theta_m"))),
+    Metric("torque_peak_braking_nm", "N m", "most negative total torque while braking", TORQUE,
+           fn=lambda v: float(v.braking.T_e_total_Nm.min())),
+    Metric("torque_peak_braking_main_nm", "N m", "most negative main-motor torque while braking",
+           TORQUE, fn=lambda v: _min_or_nan(v, "main", "T_e_main_Nm")),
+    Metric("torque_peak_braking_aux_nm", "N m",
+           "most negative auxiliary-motor torque while braking", TORQUE,
+           fn=lambda v: _min_or_nan(v, "aux", "T_e_aux_Nm")),
+    Metric("i_batt_peak_charge_a", "A", "largest charging current while braking (≤ 0)",
+           BATTERY_SIGN, fn=lambda v: float(min(v.braking.i_batt_A.min(), 0.0))),
+    Metric("i_batt_peak_discharge_a", "A", "largest discharge current while braking (≥ 0)",
+           BATTERY_SIGN, fn=_peak_discharge),
+    Metric("i_rated_ratio", "-", "peak discharge current / base current of the braking machine",
+           fn=lambda v: _peak_discharge(v) / v.braking_machine.dq.p.I_b),
+    Metric("p_batt_peak_charge_w", "W", "largest charging power while braking (≤ 0)",
+           BATTERY_SIGN, fn=lambda v: float(min(v.braking.p_batt_W.min(), 0.0))),
+    Metric("v_batt_min_v", "V", "lowest battery voltage of the run",
+           fn=lambda v: float(v.frame.v_batt_V.min())),
+    Metric("v_batt_max_v", "V", "highest battery voltage of the run",
+           fn=lambda v: float(v.frame.v_batt_V.max())),
+    Metric("v_batt_min_braking_v", "V", "lowest battery voltage while braking",
+           fn=lambda v: float(v.braking.v_batt_V.min())),
+    Metric("v_batt_max_braking_v", "V", "highest battery voltage while braking",
+           fn=lambda v: float(v.braking.v_batt_V.max())),
+    Metric("v_batt_before_brake_v", "V", "battery voltage just before the brake",
+           fn=lambda v: float(v.before.v_batt_V.iloc[-1])),
+    Metric("v_batt_end_v", "V", "battery voltage at the end of the output window",
+           fn=lambda v: float(v.frame.v_batt_V.iloc[-1])),
+    Metric("soc_initial_pct", "%", "state of charge at t = 0",
+           fn=lambda v: float(v.frame.soc_pct.iloc[0])),
+    Metric("soc_start_pct", "%", "state of charge at the brake", fn=lambda v: _soc(v, v.y_brake)),
+    Metric("soc_end_pct", "%", "state of charge at the end",
+           fn=lambda v: float(v.frame.soc_pct.iloc[-1])),
+    Metric("soc_change_pct", "%", "SOC at the end minus SOC at the brake",
+           "+ the battery gained charge",
+           fn=lambda v: float(v.frame.soc_pct.iloc[-1]) - _soc(v, v.y_brake)),
+    Metric("slip_initial", "-", "slip of the braking machine just before the brake",
+           fn=lambda v: float(v.before[f"slip_{v.braking_key}"].iloc[-1])),
+    Metric("energy_to_battery_j", "J", "net energy into the battery terminals while braking",
+           "+ the battery is charged", fn=lambda v: -(_e_batt(v, v.y_stop) - _e_batt(v, v.y_brake))),
+    Metric("energy_loss_main_j", "J",
+           "main motor: copper losses while braking + magnetic energy left at the stop",
+           fn=lambda v: _energy_loss(v, "main")),
+    Metric("energy_loss_aux_j", "J",
+           "auxiliary motor: copper losses while braking + magnetic energy left at the stop",
+           fn=lambda v: _energy_loss(v, "aux")),
+    Metric("energy_kinetic_at_brake_j", "J", "kinetic energy of rotors and vehicle at the brake",
+           fn=lambda v: float(v.drive.stored_energies(v.y_brake)["kinetic"])),
+    Metric("energy_drive_line_j", "J", "drive-line loss while braking",
+           fn=lambda v: v.change("ledger.E_dl")),
+    Metric("energy_load_j", "J", "work against the road load (or the constant load) while braking",
+           fn=lambda v: v.change("ledger.E_load")),
+    Metric("energy_coupling_mismatch_j", "J",
+           "battery terminal energy − machine input energy over the run (0 for power coupling)",
+           fn=lambda v: v.ledger["coupling_mismatch_j"], kind="numerics"),
+    Metric("energy_coupling_mismatch_braking_j", "J", "the same while braking",
+           fn=lambda v: v.ledger_braking["coupling_mismatch_j"], kind="numerics"),
+    Metric("ledger_residual", "-", "relative energy-balance residual of the run",
+           fn=lambda v: v.ledger["residual"], kind="numerics"),
+    Metric("rhs_evaluations", "-", "right-hand-side evaluations of the solver",
+           fn=lambda v: v.evaluations, kind="numerics"),
+    Metric("t_rated_speed_s", "s", "free acceleration: first time at 99 % of the RMF speed",
+           group="free_acceleration"),
+    Metric("omega_rmf_rad_s", "rad/s", "free acceleration: frame (RMF) speed",
+           group="free_acceleration"),
+    Metric("torque_at_sync_nm", "N m", "free acceleration: torque at the end (synchronous speed)",
+           TORQUE, group="free_acceleration"),
+    Metric("omega_r_final_rad_s", "rad/s", "free acceleration: rotor speed at the end",
+           group="free_acceleration"),
+)
+"""Every scalar result of the package."""
+
+BY_NAME = {m.name: m for m in REGISTRY}
+
+
+def names(group: str = "braking") -> tuple[str, ...]:
+    """Metric names of ``group`` (``braking`` or ``free_acceleration``)."""
+    return tuple(m.name for m in REGISTRY if m.group == group)
+
+
+def compute(view: RunView) -> dict[str, float | int]:
+    """Every braking metric of a run."""
+    out: dict[str, float | int] = {}
+    for m in REGISTRY:
+        if m.fn is not None:
+            value = m.fn(view)
+            out[m.name] = value if isinstance(value, int) else float(value)
+    return out
+
+
+def table() -> pd.DataFrame:
+    """The registry as a table (for the book)."""
+    return pd.DataFrame([{"metric": m.name, "unit": m.unit, "meaning": m.meaning,
+                          "sign": m.sign, "group": m.group, "kind": m.kind} for m in REGISTRY])

@@ -1,0 +1,48 @@
+"""Shared fixtures: each scenario and variant is simulated once per test session."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from hbrake.scenarios import SCENARIOS, run
+
+BASELINE_CASES = json.loads((Path(__file__).parent / "fixtures" / "metrics_baseline.json").read_text())
+
+VARIANTS = {
+    "plug": {}, "regen": {}, "hybrid": {},
+    "plug_thesis_coupling": {"plug.coupling": "thesis"},
+    "regen_thesis_coupling": {"foc.coupling": "thesis"},
+    "hybrid_thesis_coupling": {"foc.coupling": "thesis"},
+    "regen_no_guard": {"foc.omega_e_guard": "off"},
+    "hybrid_aux_pack": {"hybrid.aux_supply": "pack"},
+    "hybrid_late_engage": {"hybrid.engage_fraction": "0.5"},
+}
+"""Every scenario and variant the invariant suite runs: name -> overrides."""
+
+
+def scenario_of(variant: str) -> str:
+    """The scenario a variant name starts with."""
+    return next(s for s in SCENARIOS if variant.startswith(s))
+
+
+_cache: dict = {}
+
+
+def simulated(variant: str):
+    """The result of ``variant`` (simulated once per session)."""
+    if variant not in _cache:
+        _cache[variant] = run(scenario_of(variant), VARIANTS[variant])
+    return _cache[variant]
+
+
+@pytest.fixture(scope="session")
+def results():
+    """The three default scenarios."""
+    return {s: simulated(s) for s in SCENARIOS}
+
+
+@pytest.fixture(scope="session")
+def baseline_runs():
+    """The cases of the metrics baseline."""
+    return {name: simulated(name) for name in BASELINE_CASES}
