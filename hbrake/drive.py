@@ -25,6 +25,7 @@ from hbrake.components import (
     Battery,
     FocMachine,
     Ledger,
+    LedgerState,
     Load,
     LoadShaft,
     PluggedMachine,
@@ -58,14 +59,18 @@ class Layout:
         """Every state as ``part.state``."""
         return tuple(f"{p}.{n}" for p, names in self.parts for n in names)
 
+    @cached_property
+    def slices(self) -> dict[str, slice]:
+        """The positions of each part's states."""
+        out, start = {}, 0
+        for p, names in self.parts:
+            out[p] = slice(start, start + len(names))
+            start += len(names)
+        return out
+
     def slice(self, part: str) -> slice:
         """The positions of ``part``'s states."""
-        start = 0
-        for p, names in self.parts:
-            if p == part:
-                return slice(start, start + len(names))
-            start += len(names)
-        raise KeyError(part)
+        return self.slices[part]
 
     def index(self, name: str) -> int:
         """The position of the state ``part.state``."""
@@ -98,7 +103,7 @@ class Drive:
 
     def part_state(self, part: str, y):
         """``part``'s named state tuple from a state vector (or a states × times array)."""
-        return getattr(self, part).State(*y[self.layout.slice(part)])
+        return getattr(self, part).State(*y[self.layout.slices[part]])
 
     @property
     def atol(self) -> np.ndarray:
@@ -117,54 +122,77 @@ class Drive:
         """The same drive with some parts or settings changed (a phase switch)."""
         return dataclasses.replace(self, **changes)
 
-    def evaluate(self, t, y) -> tuple[list, dict[str, Any]]:
-        """State rates (layout order) and :data:`OUTPUTS` at time ``t``, state ``y``."""
-        xp = namespace(t, y)
+    def evaluate(self, t, y, outputs: bool = True) -> tuple[list, dict[str, Any]]:
+        """State rates (layout order) and, with ``outputs``, :data:`OUTPUTS` (else ``{}``)."""
+        xp = namespace(t, y[0])
         zero = 0.0 * t
         shaft = self.part_state("shaft", y)
-        out = dict.fromkeys(OUTPUTS, zero)
         rates: dict[str, Any] = {}
-        powers: dict[str, Any] = {}
         T_e = zero
-        loads = {1: Load(zero, zero, zero), 2: Load(zero, zero, zero)}
+        loads = [Load(zero, zero, zero), Load(zero, zero, zero)]
+        m = c = None
         if self.main is not None:
             rates["main"], m = self.main.evaluate(self.part_state("main", y), t, shaft.omega_r)
             T_e = T_e + m.T_e
-            loads[1] = Load(m.P_in, zero, m.i_qs)
-            powers.update(E_in_main=m.P_in, E_cu_main=m.p_cu)
-            out.update(T_e_main=m.T_e, omega_e_main=m.omega_e, i_qs_main=m.i_qs,
-                       i_ds_main=m.i_ds, v_qs_main=m.v_qs, v_ds_main=m.v_ds, T_star=m.T_star,
-                       omega_cmd=m.omega_cmd, P_in_main=m.P_in)
+            loads[0] = Load(m.P_in, zero, m.i_qs)
         if self.aux is not None:
             x_aux = self.part_state("aux", y)
             c = self.aux.currents(x_aux)
             T_e = T_e + c.T_e
             on = self.aux.on
-            n = 2 if self.battery_2 is not None else 1
-            k = self.aux.k_v * (1.0 if n == 2 else self.aux_supply_ratio)
+            n = 1 if self.battery_2 is not None else 0
+            k = self.aux.k_v * (1.0 if n == 1 else self.aux_supply_ratio)
             P, c_prev, i_prev = loads[n]
             loads[n] = Load(P, c_prev + on * 1.5 * k * c.i_qs, i_prev + on * c.i_qs)
-            powers["E_cu_aux"] = c.p_cu
-            out.update(T_e_aux=c.T_e, i_qs_aux=c.i_qs, i_ds_aux=c.i_ds)
+        b1 = b2 = None
+        rates["battery_1"], b1 = self.battery_1.evaluate(self.part_state("battery_1", y), loads[0])
+        if self.battery_2 is not None:
+            rates["battery_2"], b2 = self.battery_2.evaluate(self.part_state("battery_2", y),
+                                                             loads[1])
+        v_aux = P_aux = zero
+        if self.aux is not None and c is not None:
+            V_supply = b2.V if b2 is not None else self.aux_supply_ratio * b1.V
+            rates["aux"], (v_aux, P_aux) = self.aux.evaluate(x_aux, c, V_supply, shaft.omega_r)
+        rates["shaft"], s = self.shaft.evaluate(shaft, T_e)
+        rates["ledger"] = LedgerState(
+            m.P_in if m else zero, P_aux, m.p_cu if m else zero, c.p_cu if c else zero, s.P_dl,
+            s.P_load, b1.V * b1.i, b2.V * b2.i if b2 else zero)
+        dy = [r + zero for p, _ in self.layout.parts for r in rates[p]]
+        out: dict[str, Any] = {}
+        if outputs:
+            out = dict.fromkeys(OUTPUTS, zero)
+            if m is not None:
+                out.update(T_e_main=m.T_e, omega_e_main=m.omega_e, i_qs_main=m.i_qs,
+                           i_ds_main=m.i_ds, v_qs_main=m.v_qs, v_ds_main=m.v_ds,
+                           T_star=m.T_star, omega_cmd=m.omega_cmd, P_in_main=m.P_in)
+            if self.aux is not None and c is not None:
+                out.update(T_e_aux=c.T_e, i_qs_aux=c.i_qs, i_ds_aux=c.i_ds,
+                           omega_e_aux=self.aux.on * self.aux.omega_e + zero, v_qs_aux=v_aux,
+                           P_in_aux=P_aux)
+            for n, b in ((1, b1), (2, b2)):
+                if b is not None:
+                    out.update({f"v_batt_{n}": b.V, f"i_batt_{n}": b.i, f"margin_{n}": b.margin})
+        return (xp.stack(dy) if xp is not np else dy), out
+
+    def domain_margin(self, t, y):
+        """Smallest relative distance to the §2.4 limits of the batteries (< 0: outside).
+
+        The limits: ``0 ≤ it < Q``, ``0 ≤ V ≤ 2 E_0`` and a deliverable demand (margin ≥ 0).
+        """
+        xp = namespace(t, y[0])
+        _, out = self.evaluate(t, y)
+        worst = None
         for n in (1, 2):
             battery = getattr(self, f"battery_{n}")
-            if battery is not None:
-                rates[f"battery_{n}"], b = battery.evaluate(self.part_state(f"battery_{n}", y),
-                                                            loads[n])
-                powers[f"E_batt_{n}"] = b.V * b.i
-                out.update({f"v_batt_{n}": b.V, f"i_batt_{n}": b.i, f"margin_{n}": b.margin})
-        if self.aux is not None:
-            V_supply = (out["v_batt_2"] if self.battery_2 is not None
-                        else self.aux_supply_ratio * out["v_batt_1"])
-            rates["aux"], (v_aux, P_aux) = self.aux.evaluate(x_aux, c, V_supply, shaft.omega_r)
-            powers["E_in_aux"] = P_aux
-            out.update(omega_e_aux=self.aux.on * self.aux.omega_e + zero, v_qs_aux=v_aux,
-                       P_in_aux=P_aux)
-        rates["shaft"], s = self.shaft.evaluate(shaft, T_e)
-        powers.update(E_dl=s.P_dl, E_load=s.P_load)
-        rates["ledger"], _ = self.ledger.evaluate(None, powers)
-        dy = [r + zero for p, _ in self.layout.parts for r in rates[p]]
-        return (xp.stack(dy) if xp is not np else dy), out
+            if battery is None:
+                continue
+            b = battery.model
+            it = self.part_state(f"battery_{n}", y).it
+            V = out[f"v_batt_{n}"]
+            for margin in (it / b.Q, 1.0 - it / b.Q, V / b.V_max, 1.0 - V / b.V_max,
+                           out[f"margin_{n}"] / (b.V_max * b.V_max)):
+                worst = margin if worst is None else xp.minimum(worst, margin)
+        return worst
 
     def stored_energies(self, y) -> dict[str, Any]:
         """Kinetic energy and each machine's magnetic energy (J) of a state."""

@@ -74,14 +74,97 @@ def device(drive: Drive) -> Drive:
 
 @jax.jit
 def _rates(t, y, drive: Drive):
-    return drive.evaluate(t, y)[0]
+    return drive.evaluate(t, y, outputs=False)[0]
 
 
-def numpy_rhs(drive: Drive):
-    """``f(t, y) -> ndarray``: the compiled right-hand side of ``drive`` for scipy."""
+@jax.jit
+def _margin(t, y, drive: Drive):
+    return drive.domain_margin(t, y)
+
+
+def numpy_functions(drive: Drive):
+    """``(f, g)``: the compiled right-hand side ``f(t, y) -> ndarray`` of ``drive`` and its
+    domain margin ``g(t, y) -> float`` (:meth:`~hbrake.drive.Drive.domain_margin`), for scipy."""
     d = device(drive)
 
     def f(t, y):
         return np.asarray(_rates(t, y, d))
 
-    return f
+    def g(t, y):
+        return float(_margin(t, y, d))
+
+    return f, g
+
+
+# --- the compiled integration (diffrax) ----------------------------------------------
+
+import diffrax  # noqa: E402
+import optimistix as optx  # noqa: E402
+
+MAX_CROSSINGS = 2
+"""Event slots of a compiled segment (unused slots never fire), so that one compilation
+serves every phase of a drive."""
+MAX_STEPS = 50_000
+"""Bound on the steps of one segment (the dense output's buffer has this many entries)."""
+
+
+def _rates_term(t, y, drive):
+    return drive.evaluate(t, y, outputs=False)[0]
+
+
+def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver):
+    def crossing(k):
+        def cond(t, y, args, **kwargs):
+            return y[index[k]] - levels[k]
+
+        return cond
+
+    def domain(t, y, args, **kwargs):
+        return args.domain_margin(t, y)
+
+    event = diffrax.Event([crossing(k) for k in range(MAX_CROSSINGS)] + [domain],
+                          root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
+    return diffrax.diffeqsolve(
+        diffrax.ODETerm(_rates_term), solver, t0, t1, None, y0, args=drive,
+        saveat=diffrax.SaveAt(t1=True, dense=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
+        event=event, max_steps=MAX_STEPS, throw=False)
+
+
+SOLVERS = {"tsit5": diffrax.Tsit5, "kvaerno5": diffrax.Kvaerno5, "kvaerno3": diffrax.Kvaerno3,
+           "dopri8": diffrax.Dopri8, "bosh3": diffrax.Bosh3}
+"""The diffrax solvers the benchmark measures (explicit: Tsit5, Dopri8, Bosh3; implicit
+with an autodiff Jacobian: Kvaerno3, Kvaerno5)."""
+
+
+@jax.jit(static_argnames=("solver",))
+def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5"):
+    """One segment: the diffrax solution from ``t0`` to ``t1`` or the first event."""
+    return _solve(drive, y0, t0, t1, index, levels, rtol, atol, SOLVERS[solver]())
+
+
+def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solver: str):
+    """``(t_end, y_end, dense, fired, steps, result)`` of one segment on the compiled path.
+
+    ``crossings`` are ``(name, state index, level)``; ``fired`` is the name of the event that
+    ended it, ``"domain"`` for the domain margin, or ``None``.
+    """
+    slots = list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
+    sol = solve_segment(device(drive), jnp.asarray(y0), t0, t1,
+                        jnp.array([k for _, k, _ in slots]),
+                        jnp.array([lv for _, _, lv in slots], jnp.float64), rtol,
+                        jnp.asarray(drive.atol), solver=solver)
+    fired = None
+    if sol.event_mask is not None:
+        mask = [bool(m) for m in sol.event_mask]
+        names = [n for n, _, _ in slots] + ["domain"]
+        fired = next((n for n, hit in zip(names, mask, strict=True) if hit), None)
+    return (float(sol.ts[-1]), np.asarray(sol.ys[-1]),
+            lambda ts: np.asarray(dense_states(sol, jnp.asarray(ts))), fired,
+            int(sol.stats["num_steps"]), sol.result)
+
+
+@jax.jit
+def dense_states(sol, ts):
+    """States at the times ``ts`` (states × times) from a segment's dense output."""
+    return jax.vmap(sol.evaluate)(ts).T

@@ -26,7 +26,7 @@ from hbrake.components import (COUPLINGS, Battery, BatteryState, FluxState, FocM
 from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController, i_ds_command
 from hbrake.drive import Drive, SimulationError
 from hbrake.machine import DqModel, InductionMachineParameters, thesis_table_ii, thesis_table_iii
-from hbrake.simulate import Crossing, Phase, Segment, simulate
+from hbrake.simulate import ENGINES, Crossing, Phase, Segment, simulate
 from hbrake.vehicle import thesis_table_i, vehicle_speed
 
 SCENARIOS = ("plug", "regen", "hybrid")
@@ -384,15 +384,23 @@ def ledger(drive: Drive, y0, y1) -> dict:
             "residual": float(max(abs(r_machine), abs(r_conv)) / scale)}
 
 
-def run(scenario: str, overrides: dict | None = None, *, rtol: float = 1e-8) -> Result:
-    """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied."""
+def run(scenario: str, overrides: dict | None = None, *, rtol: float = 1e-8,
+        engine: str = "scipy", solver: str = "kvaerno5") -> Result:
+    """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied.
+
+    ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``);
+    ``rtol``: relative tolerance, in (0, 1e-3].
+    """
+    rtol = number("rtol", rtol, 0.0, 1e-3, low_open=True)
+    if engine not in ENGINES:
+        raise ParameterError(f"engine = {engine!r} is not allowed: one of {', '.join(ENGINES)}")
     v = resolve(scenario, overrides)
     drive = build(scenario, v)
     prefix = "plug" if scenario == "plug" else "foc"
     soc0 = v[f"{prefix}.soc0"] / 100.0
     y0 = plug_initial_state(drive, soc0) if scenario == "plug" else foc_initial_state(drive, soc0)
     phases, kinks = plan(scenario, drive, v)
-    segs = simulate(drive, y0, phases, kinks, rtol)
+    segs = simulate(drive, y0, phases, kinks, rtol, engine, solver)
     t_brake, t_stop = v[f"{prefix}.t_brake"], float(segs[-1].t[-1])
     t, Y, O, aux_on = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]

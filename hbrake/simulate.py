@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hbrake.battery import BatteryDomainError
 from hbrake.drive import Drive, SimulationError
 
 MAX_SEGMENTS = 64
@@ -72,8 +71,6 @@ class Segment:
 
 def _scipy_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
                    crossings: Sequence[tuple[str, int, float]], rtol: float) -> Segment:
-    from hbrake.fast import numpy_rhs
-
     def event(k, level):
         def g(t, y):
             return y[k] - level
@@ -81,10 +78,17 @@ def _scipy_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
         g.terminal, g.direction = True, -1  # type: ignore[attr-defined]
         return g
 
-    events = [event(k, level) for _, k, level in crossings]
-    sol = solve_ivp(numpy_rhs(drive), (t0, t1), np.asarray(y0, float), method="LSODA",
-                    rtol=rtol, atol=drive.atol, dense_output=True, events=events or None)
-    check_domain(drive, sol.t, sol.y)
+    def rhs(t, y):
+        return drive.evaluate(float(t), y.tolist(), outputs=False)[0]
+
+    def margin(t, y):
+        return drive.domain_margin(float(t), y.tolist())
+
+    margin.terminal, margin.direction = True, -1  # type: ignore[attr-defined]
+    events = [event(k, level) for _, k, level in crossings] + [margin]
+    sol = solve_ivp(rhs, (t0, t1), np.asarray(y0, float), method="LSODA",
+                    rtol=rtol, atol=drive.atol, dense_output=True, events=events)
+    check_domain(drive, sol.t, sol.y, on_boundary=sol.status == 1 and sol.t_events[-1].size > 0)
     if sol.status == -1:
         raise SimulationError(f"solver failed at t = {sol.t[-1]:.6g} s ({state_text(drive, sol.y[:, -1])}): "
                               f"{sol.message}")
@@ -95,6 +99,24 @@ def _scipy_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
     return Segment(phase, drive, sol.t, sol.y, sol.sol, fired, int(sol.nfev))
 
 
+def _compiled_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
+                      crossings: Sequence[tuple[str, int, float]], rtol: float,
+                      solver: str) -> Segment:
+    import diffrax
+
+    from hbrake import fast
+
+    t, y, dense, fired, steps, result = fast.segment(drive, y0, t0, t1, crossings, rtol, solver)
+    ends = np.array([t0, t])
+    if fired == "domain":
+        check_domain(drive, ends[1:], y[:, None], on_boundary=True)
+    if result not in (diffrax.RESULTS.successful, diffrax.RESULTS.event_occurred):
+        check_domain(drive, ends[1:], y[:, None])
+        raise SimulationError(f"solver failed at t = {t:.6g} s ({state_text(drive, y)}): "
+                              f"{diffrax.RESULTS[result]}")
+    return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
+
+
 def state_text(drive: Drive, y) -> str:
     """A few key states for an error message."""
     names = ("shaft.omega_r", "main.F_dr", "aux.F_qs", "battery_1.it", "battery_1.i_star")
@@ -102,34 +124,58 @@ def state_text(drive: Drive, y) -> str:
     return ", ".join(f"{n} = {y[lay.index(n)]:.6g}" for n in names if n in lay.names)
 
 
-def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray) -> None:
-    """Raise :class:`SimulationError` at the first accepted step outside the §2.4 limits."""
+LIMITS = {
+    "it_low": "the extracted charge it fell below 0 (SOC above 100 %)",
+    "it_high": "the battery is empty (it reached Q)",
+    "V_low": "the terminal voltage fell to 0 V",
+    "V_high": "the terminal voltage reached its limit 2 E_0",
+    "deliver": "the power demand exceeds what it can deliver, V_0²/(4R)",
+}
+"""The limits of §2.4 checked on accepted steps, and what leaving each means."""
+
+BOUNDARY = 1e-6
+"""Relative distance to a limit at which a run that ended on it counts as having left it."""
+
+
+def _margins(drive: Drive, out: dict, y, n: int) -> dict[str, np.ndarray]:
+    battery = getattr(drive, f"battery_{n}")
+    b = battery.model
+    it, V = drive.part_state(f"battery_{n}", y).it, out[f"v_batt_{n}"]
+    return {"it_low": it / b.Q, "it_high": 1.0 - it / b.Q, "V_low": V / b.V_max,
+            "V_high": 1.0 - V / b.V_max, "deliver": out[f"margin_{n}"] / b.V_max**2}
+
+
+def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool = False) -> None:
+    """Raise :class:`SimulationError` at the first accepted step outside the §2.4 limits.
+
+    ``on_boundary``: the integration stopped where the domain event fired, so a state
+    within :data:`BOUNDARY` of a limit counts as outside.
+    """
     _, out = drive.evaluate(t, y)
+    threshold = BOUNDARY if on_boundary else 0.0
     for n in (1, 2):
-        battery = getattr(drive, f"battery_{n}")
-        if battery is None:
+        if getattr(drive, f"battery_{n}") is None:
             continue
-        b = battery.model
-        s = drive.part_state(f"battery_{n}", y)
-        V, i, margin = out[f"v_batt_{n}"], out[f"i_batt_{n}"], out[f"margin_{n}"]
-        bad = np.flatnonzero((margin < 0.0) | (s.it < 0.0) | (s.it >= b.Q) | (V < 0.0)
-                             | (V > b.V_max))
-        if not bad.size:
-            continue
-        k = bad[0]
-        where = f"at t = {t[k]:.6g} s ({state_text(drive, y[:, k])})"
-        if margin[k] < 0.0:
+        margins = _margins(drive, out, y, n)
+        worst = np.min(np.vstack([np.broadcast_to(m, t.shape) for m in margins.values()]), axis=0)
+        bad = np.flatnonzero(worst < threshold)
+        if bad.size:
+            k = bad[0]
+            limit = min(margins, key=lambda name: np.broadcast_to(margins[name], t.shape)[k])
+            s = drive.part_state(f"battery_{n}", y)
             raise SimulationError(
-                f"{where}: battery {n} cannot deliver {out['P_in_main'][k]:.6g} W "
-                f"(R = {b.R:g} ohm): the demand exceeds V_0²/(4R)")
-        try:
-            b.check(float(V[k]), float(i[k]), float(s.i_star[k]), float(s.it[k]))
-        except BatteryDomainError as exc:
-            raise SimulationError(f"{where}: {exc}") from None
+                f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
+                f"{out[f'v_batt_{n}'][k]:.6g} V, i = {out[f'i_batt_{n}'][k]:.6g} A, "
+                f"it = {s.it[k]:.6g} Ah; {state_text(drive, y[:, k])})")
+
+
+ENGINES = ("scipy", "diffrax")
+"""``scipy``: LSODA on the float right-hand side (the reference); ``diffrax``: the
+compiled path (:mod:`hbrake.fast`)."""
 
 
 def simulate(drive: Drive, y0, phases: Sequence[Phase], kinks: Sequence[float],
-             rtol: float) -> list[Segment]:
+             rtol: float, engine: str = "scipy", solver: str = "kvaerno5") -> list[Segment]:
     """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``."""
     by_name = {p.name: p for p in phases}
     phase, entering = phases[0], True
@@ -144,7 +190,10 @@ def simulate(drive: Drive, y0, phases: Sequence[Phase], kinks: Sequence[float],
                           float(c.level(y)) if callable(c.level) else float(c.level))
                          for c in phase.ends]
         t_next = min([k for k in kinks if t < k < phase.t_end] + [phase.t_end])
-        seg = _scipy_segment(phase.name, drive, y, t, t_next, crossings, rtol)
+        if engine == "scipy":
+            seg = _scipy_segment(phase.name, drive, y, t, t_next, crossings, rtol)
+        else:
+            seg = _compiled_segment(phase.name, drive, y, t, t_next, crossings, rtol, solver)
         segments.append(seg)
         t, y = float(seg.t[-1]), seg.y[:, -1]
         fired = seg.fired or ("t_end" if t >= phase.t_end else None)

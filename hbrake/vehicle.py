@@ -40,8 +40,6 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-import numpy as np
-
 from hbrake.xp import namespace
 from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
 
@@ -286,7 +284,7 @@ def shaft_dynamics_with_load(p: VehicleParameters, J_motor: float, T_e: float,
     Energy: ``T_e ω_m = d/dt(1/2 (J_motor + J_w') ω_m²) + F_L V_x + P_loss`` exactly.
     """
     xp = namespace(J_motor, T_e, omega_m)
-    if xp is np and np.any(np.asarray(J_motor) < 0.0):  # a parameter: checked unless traced
+    if isinstance(J_motor, int | float) and J_motor < 0.0:  # a parameter (arrays: the caller's)
         raise ParameterError(f"J_motor = {J_motor!r} is out of range: allowed [0, inf] kg m^2")
     eta, J_w, r_eff, g_dr = p.eta_dr, p.J_shaft, p.r_eff, p.g_dr
     T_L = r_eff * road_load_force(p, r_eff * omega_m / g_dr) / g_dr

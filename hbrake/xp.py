@@ -1,24 +1,56 @@
-"""The array namespace of the model equations: NumPy, or JAX while a solver traces them.
+"""The array namespace of the model equations: plain floats, NumPy, or JAX.
 
 Every equation of the package is written once, with ``xp = namespace(*args)`` for the
-few functions that are not plain arithmetic (``where``, ``clip``, ``exp``, ``sqrt``,
-``tanh``). The same code then runs on floats and NumPy arrays (the output grid, the
-book's checks) and is traced by JAX for the compiled solver path (:mod:`hbrake.fast`).
+few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
+``maximum``, ``abs``, ``exp``, ``sqrt``, ``tanh``, ``stack``). The same code then runs on
+
+* plain Python floats (:data:`FLOATS`, the ``math`` module: the fastest right-hand side
+  for scipy's integrators, several times faster than NumPy scalars),
+* NumPy arrays (the output grid evaluated at once, the book's checks),
+* JAX arrays and tracers (the compiled path, :mod:`hbrake.fast`).
+
 Piecewise laws are written with ``where``/``clip``, never with ``if`` on a value.
 """
 
 from __future__ import annotations
 
-from types import ModuleType
+import math
+from types import ModuleType, SimpleNamespace
+from typing import Any
 
 import numpy as np
 
 
-def namespace(*xs: object) -> ModuleType:
-    """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, else ``numpy``."""
+def _where(cond, a, b):
+    return a if cond else b
+
+
+def _clip(x, low, high):
+    return min(max(x, low), high)
+
+
+FLOATS = SimpleNamespace(where=_where, clip=_clip, minimum=min, maximum=max, abs=abs,
+                         exp=math.exp, sqrt=math.sqrt, tanh=math.tanh, inf=math.inf,
+                         stack=list)
+"""The namespace for plain floats (``where`` evaluates both branches, as the others do)."""
+
+
+def namespace(*xs: object) -> Any:
+    """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, ``numpy`` if any is a NumPy
+    array (or NumPy scalar), else :data:`FLOATS`."""
+    found: ModuleType | SimpleNamespace = FLOATS
     for x in xs:
-        if type(x).__module__.startswith("jax"):
+        t = type(x)
+        if t is float or t is int or t is bool:
+            continue
+        if traced(x):
             import jax.numpy as jnp
 
             return jnp
-    return np
+        found = np
+    return found
+
+
+def traced(x: object) -> bool:
+    """True for a JAX array or tracer (whose value may be unknown)."""
+    return type(x).__module__.startswith("jax")
