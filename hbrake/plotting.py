@@ -17,6 +17,7 @@ import math
 import re
 
 import matplotlib as mpl
+import numpy as np
 import matplotlib.pyplot as plt
 
 # Okabe & Ito (2008) colour-blind-safe palette, in a fixed order.
@@ -178,3 +179,49 @@ def series(key: str, **overrides) -> dict:
         raise ValueError(f"series {key!r} is not allowed: one of {', '.join(SERIES)}") from None
     kw.update(overrides)
     return kw
+
+
+# --- figures of the chapters -------------------------------------------------------------
+# One function per figure: it draws our curves and the thesis-stated values and returns the
+# figure (and what the chapter states about it). The chapters display and close the figure.
+
+
+def plot_pack_discharge(cell, packs, c_rate: float = 1.0):
+    """Appendix 3: the packs' discharge curves scaled back to one cell, over the cell's.
+
+    Parameters
+    ----------
+    cell : hbrake.battery.BatteryParameters
+        The cell of §2.4.
+    packs : sequence of hbrake.battery.BatteryParameters
+        The packs scaled from it (main pack dashed, auxiliary pack dotted).
+    c_rate : float, optional
+        Discharge current in units of the capacity per hour (default 1C), the same for all.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    worst : float
+        Largest voltage difference per cell (V) between a scaled pack curve and the cell's,
+        below 95 % of the cell's capacity (away from the final collapse).
+    """
+    from hbrake.battery import discharge_curve
+
+    fig, ax = new_figure()
+    d_cell = discharge_curve(cell, c_rate * cell.Q, n=400)
+    ax.plot(d_cell["capacity_Ah"], d_cell["voltage_V"], lw=4, alpha=0.35,
+            label=f"cell, {c_rate:g}C")
+    worst = 0.0
+    for b, ls in zip(packs, ("--", ":")):
+        d = discharge_curve(b, c_rate * b.Q, n=400)
+        it_cell = d["capacity_Ah"] / b.N_parallel
+        v_cell = d["voltage_V"] / b.N_series
+        ax.plot(it_cell, v_cell, ls, label=f"{b.name}, {c_rate:g}C, scaled to one cell")
+        ref = np.interp(it_cell, d_cell["capacity_Ah"], d_cell["voltage_V"])
+        inner = it_cell < 0.95 * cell.Q
+        worst = max(worst, float(np.max(np.abs(v_cell[inner] - ref[inner]))))
+    ax.set_ylim(2.0, 3.8)
+    label_axes(ax, "extracted charge per cell it/N_p (Ah)", "voltage per cell V/N_s (V)")
+    ax.set_title("Packs scaled by A3.1–A3.5 discharge like the cell")
+    ax.legend(loc="lower left")
+    return fig, worst

@@ -1,0 +1,57 @@
+"""Small helpers the chapters of the book share: glue a dict of values, cut a braking window.
+
+The chapter modules (``hbrake.study_models``, ``hbrake.study_braking``, ``hbrake.study_hybrid``,
+``hbrake.derivations_packs``) return the numbers their prose states as plain dicts, name to
+value; :func:`glue_all` glues them with :func:`hbrake.glue.gl` (integers as integers).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import pandas as pd
+
+from hbrake.glue import gl
+
+
+def glue_all(values: Mapping[str, float | int], sig: int = 6) -> None:
+    """Glue every value of ``values`` under its name, without displaying it.
+
+    Parameters
+    ----------
+    values : mapping of str to float or int
+        Glue name to value. ``int`` values (counts, pole numbers) are glued as integers,
+        everything else as a float rounded to ``sig`` significant digits.
+    sig : int, optional
+        Significant digits of the float values (default 6).
+
+    Returns
+    -------
+    None
+    """
+    from myst_nb import glue
+
+    for name, x in values.items():
+        if isinstance(x, int) and not isinstance(x, bool):
+            glue(name, int(x), display=False)
+        else:
+            gl(name, x, sig)
+
+
+def braking_window(frame: pd.DataFrame, metrics: Mapping[str, float]) -> pd.DataFrame:
+    """The rows of a scenario frame from the brake command to the stop.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        ``Result.frame`` of a braking scenario (column ``time_s``).
+    metrics : mapping
+        ``Result.metrics`` of the same run (``t_brake_s``, ``t_stop_s``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows with ``t_brake_s <= time_s <= t_stop_s``.
+    """
+    t = frame.time_s
+    return frame[(t >= metrics["t_brake_s"]) & (t <= metrics["t_stop_s"])]
