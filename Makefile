@@ -1,7 +1,8 @@
 # hbrake — build, test and benchmark entry points (GNU make).
 #
 #   make book        strict Jupyter Book build into _build/html
-#   make test        unit tests, nbval over book/ notebooks, strict book build, browser check
+#   make lint        ruff check (package, tests, benchmarks, book/_ext, notebooks), ruff format --check, mypy
+#   make test        lint, unit tests, nbval over book/ notebooks, strict book build, browser check
 #   make benchmark   benchmarks/run.py (when present)
 #   make clean       remove _build
 #
@@ -16,14 +17,18 @@ PY := $(VENV)/bin/python
 PYTHON3 ?= python3
 CHROMIUM ?= /usr/bin/chromium
 CHROMEDRIVER ?= /usr/bin/chromedriver
+RUFF := $(VENV)/bin/ruff
+MYPY := $(VENV)/bin/mypy
 
 JB_BUILD = $(VENV)/bin/jupyter-book build . -W -n --keep-going
+# Python sources under the lint gate; the notebooks are linted too, but not formatted.
+LINT_PY = hbrake tests benchmarks book/_ext
 NOTEBOOKS = $(shell find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' -not -path '*/_build/*' 2>/dev/null | sort)
 
-.PHONY: help venv system-deps book test benchmark clean notebooks
+.PHONY: help venv system-deps book lint test benchmark clean notebooks
 
 help:
-	@echo "targets: book test notebooks benchmark clean venv system-deps"
+	@echo "targets: book lint test notebooks benchmark clean venv system-deps"
 
 venv: $(VENV)/.installed
 
@@ -48,7 +53,19 @@ system-deps:
 book: $(VENV)/.installed
 	$(JB_BUILD)
 
+# Rules, ignores and line length: pyproject.toml [tool.ruff*] and [tool.mypy]. All three checks
+# run and report before the target fails.
+lint: $(VENV)/.installed
+	@rc=0; start=$$(date +%s); \
+	$(RUFF) check $(LINT_PY) $(NOTEBOOKS) || rc=1; \
+	$(RUFF) format --check $(LINT_PY) || rc=1; \
+	$(MYPY) hbrake || rc=1; \
+	echo "lint: ruff check, ruff format --check and mypy in $$(( $$(date +%s) - start )) s"; \
+	exit $$rc
+
 test: $(VENV)/.installed system-deps
+	@echo "== [0/4] lint and types (make lint)"
+	@$(MAKE) --no-print-directory lint
 	@echo "== [1/4] unit tests (pytest -m 'not browser' tests/)"
 	@rc=0; $(PY) -m pytest -m "not browser" tests/ || rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "unit tests: none collected yet"; \

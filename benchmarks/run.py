@@ -13,8 +13,12 @@ from hbrake.scenarios import SCENARIOS, run
 
 TARGET_S = {"plug": 0.1, "regen": 0.3, "hybrid": 0.5}
 RTOL = 1e-8
-SKIP = {"rhs_evaluations", "ledger_residual", "energy_coupling_mismatch_j",
-        "energy_coupling_mismatch_braking_j"}
+SKIP = {
+    "rhs_evaluations",
+    "ledger_residual",
+    "energy_coupling_mismatch_j",
+    "energy_coupling_mismatch_braking_j",
+}
 """Not results: solver statistics, and quantities that are zero up to round-off."""
 
 
@@ -43,14 +47,18 @@ def max_change(a: dict, b: dict):
 
 
 def main() -> None:
-    print(f"{'scenario':8s} {'best of 5 (s)':>14s} {'target (s)':>10s} {'RHS evals':>10s} "
-          f"{'max metric change, rtol/2':>27s}  (metric)")
+    print(
+        f"{'scenario':8s} {'best of 5 (s)':>14s} {'target (s)':>10s} {'RHS evals':>10s} "
+        f"{'max metric change, rtol/2':>27s}  (metric)"
+    )
     for s in SCENARIOS:
         t, res = best_of(5, s)
         fine = run(s, rtol=RTOL / 2)
         worst, name = max_change(res.metrics, fine.metrics)
-        print(f"{s:8s} {t:14.3f} {TARGET_S[s]:10.2f} {res.metrics['rhs_evaluations']:10d} "
-              f"{100 * worst:26.4f}%  ({name})")
+        print(
+            f"{s:8s} {t:14.3f} {TARGET_S[s]:10.2f} {res.metrics['rhs_evaluations']:10d} "
+            f"{100 * worst:26.4f}%  ({name})"
+        )
 
 
 if __name__ == "__main__":
