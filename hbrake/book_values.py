@@ -14,13 +14,14 @@ import pandas as pd
 from hbrake.glue import gl
 
 
-def glue_all(values: Mapping[str, float | int], sig: int = 6) -> None:
+def glue_all(values: Mapping[str, float | int | tuple[float, int]], sig: int = 6) -> None:
     """Glue every value of ``values`` under its name, without displaying it.
 
     Parameters
     ----------
-    values : mapping of str to float or int
+    values : mapping of str to float, int or (float, int)
         Glue name to value. ``int`` values (counts, pole numbers) are glued as integers,
+        a ``(value, digits)`` pair as a float rounded to ``digits`` significant digits,
         everything else as a float rounded to ``sig`` significant digits.
     sig : int, optional
         Significant digits of the float values (default 6).
@@ -34,6 +35,8 @@ def glue_all(values: Mapping[str, float | int], sig: int = 6) -> None:
     for name, x in values.items():
         if isinstance(x, int) and not isinstance(x, bool):
             glue(name, int(x), display=False)
+        elif isinstance(x, tuple):
+            gl(name, x[0], x[1])
         else:
             gl(name, x, sig)
 

@@ -225,3 +225,114 @@ def plot_pack_discharge(cell, packs, c_rate: float = 1.0):
     ax.set_title("Packs scaled by A3.1–A3.5 discharge like the cell")
     ax.legend(loc="lower left")
     return fig, worst
+
+
+def plot_torque_slip(s_grid, curves: dict, machines: dict):
+    """Fig. 2.10: torque against slip, exact circuit, dq steady state and eq. 2.20.
+
+    Parameters
+    ----------
+    s_grid : numpy.ndarray
+        The slips.
+    curves : dict
+        Machine key to ``(T_eq220, T_exact, T_dq)`` on ``s_grid``
+        (:func:`hbrake.study_models.torque_slip`).
+    machines : dict
+        Machine key to parameters, in the order of the panels (their ``name`` is the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per machine, each with three curves (the dq model as hollow markers on
+        every 25th slip).
+    """
+    fig, axes = new_figure(1, len(machines), sharex=True)
+    for ax, (key, p) in zip(np.atleast_1d(axes), machines.items()):
+        T_eq220, T_exact, T_dq = curves[key]
+        ax.plot(s_grid, T_exact, label="exact circuit")
+        ax.plot(s_grid[::25], T_dq[::25], "o", ms=4, mfc="none", label="dq model, steady state")
+        ax.plot(s_grid, T_eq220, "--", label="eq. 2.20 (no $X_m$)")
+        for x in (0.0, 1.0):
+            ax.axvline(x, color="0.5", lw=0.8)
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_title(p.name)
+        label_axes(ax, "slip s (–)", "torque $T_e$ (N·m)")
+        top = ax.get_ylim()[1]
+        for x, text in ((-0.5, "generating"), (0.5, "motoring"), (1.5, "braking")):
+            ax.text(x, top, text, ha="center", va="top", fontsize=8, color="0.35")
+    np.atleast_1d(axes)[0].legend(loc="lower right")
+    return fig
+
+
+def plot_free_acceleration(fa, p, tv):
+    """Figs 2.16–2.17: rotor speed against time, torque against speed, with the thesis values.
+
+    Parameters
+    ----------
+    fa : hbrake.study_models.FreeAcceleration
+        The runs (``t_grid``, ``runs``, ``cases``).
+    p : hbrake.machine.InductionMachineParameters
+        The auxiliary motor (for the steady-state curves of the exact circuit).
+    tv : pandas.DataFrame
+        ``thesis_values()`` indexed by id (rows ``fa_*``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: one speed curve per case and the thesis's RMF speed and time; right: per case
+        the dynamic and the steady-state torque and the thesis's point of Fig. 2.17.
+    """
+    from hbrake.machine import exact_circuit
+
+    fig, axes = new_figure(1, 2, sharex=False)
+    ax = axes[0]
+    for key, (w_r, _) in fa.runs.items():
+        ax.plot(fa.t_grid, w_r, label=f"$v_{{qs}}$ = {fa.cases[key]:.1f} V ({key})")
+    thesis_markers(ax, tv.loc[["fa_omega_rmf", "fa_t_rated_speed"]])
+    label_axes(ax, "time t (s)", r"rotor speed $\omega_r$ (rad/s, electrical)")
+    ax.set_title("Fig. 2.16: rotor speed and RMF speed")
+    ax.legend(loc="lower right")
+    ax = axes[1]
+    w_ss = np.linspace(0.0, p.omega_b * (1 - 1e-4), 400)
+    for n, (key, (w_r, T_e)) in enumerate(fa.runs.items()):
+        colour = COLOURS[n]
+        ax.plot(w_r, T_e, color=colour, label=f"dq model, {fa.cases[key]:.1f} V")
+        V1 = fa.cases[key] / math.sqrt(2.0)          # phase rms of the amplitude-invariant v_qs
+        T_ss = [exact_circuit(p, V1, 1.0 - w / p.omega_b)[0] for w in w_ss]
+        ax.plot(w_ss, T_ss, "--", color=colour, lw=1.0,
+                label=f"steady state, {fa.cases[key]:.1f} V")
+    T0, w0 = tv.loc["fa_torque_at_sync", "value"], tv.loc["fa_speed_at_zero_torque", "value"]
+    mark_thesis(ax, T0, at=w0, kind="point", figure="2.17",
+                label=f"thesis Fig. 2.17: {T0:g} N·m at {w0:g} rad/s")
+    label_axes(ax, r"rotor speed $\omega_r$ (rad/s, electrical)", "torque $T_e$ (N·m)")
+    ax.set_title("Fig. 2.17: torque against speed")
+    ax.legend(loc="lower center", fontsize=8)
+    return fig
+
+
+def plot_cell_discharge(cell, rates=(0.5, 1.0, 2.0)):
+    """Discharge curves of the cell at constant current (eq. 2.52), one per C-rate.
+
+    Parameters
+    ----------
+    cell : hbrake.battery.BatteryParameters
+    rates : sequence of float
+        C-rates.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One curve per rate and the nominal voltage as a dashed level.
+    """
+    from hbrake.battery import discharge_curve
+
+    fig, ax = new_figure()
+    for c in rates:
+        d = discharge_curve(cell, c * cell.Q, n=400)
+        ax.plot(d["capacity_Ah"], d["voltage_V"], label=f"{c:g}C ({c * cell.Q:.2f} A)")
+    mark_thesis(ax, cell.V_nom, kind="level", label=f"nominal voltage {cell.V_nom:g} V (§2.4)")
+    ax.set_ylim(2.0, 3.8)
+    label_axes(ax, "extracted charge it (Ah)", "cell voltage (V)")
+    ax.set_title(f"Discharge of the {cell.V_nom:g}-V {cell.Q:g}-Ah cell, eq. 2.52")
+    ax.legend(loc="lower left")
+    return fig
