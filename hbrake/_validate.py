@@ -1,71 +1,255 @@
 """Parameter validation and TOML loading shared by every parameter set.
 
-Every error names the parameter and the allowed range in one line, so the CLI
-can print it as it is.
+Every error is one line naming the parameter, the value and the rule, so the CLI can
+print it as it is. Errors found in a data file are :class:`DataFileError` (a
+:class:`ParameterError`) and start with the file's path.
+
+Two kinds of check:
+
+* :func:`number`, :func:`positive`, :func:`integer` — the Python API: the value must
+  already be a real number (``int``, ``float``, NumPy real; not ``bool``, not a string,
+  not ``None``). A string such as ``'220'`` is refused, never parsed, so a constructor
+  stores floats. Numbers must be finite unless ``allow_inf=True``; NaN is always refused.
+* :func:`check_range` — text input (the command line, CSV cells): a string is parsed as a
+  number first, then checked as :func:`number` does.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import numbers
 import tomllib
 from pathlib import Path
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+MAX_SAMPLES = 1_000_000
+"""Largest number of points a helper builds (bounded memory)."""
 
 
 class ParameterError(ValueError):
     """A parameter is missing, unknown, not a number or outside its range."""
 
 
-def check_range(name: str, value: float, low: float = -math.inf, high: float = math.inf,
-                *, low_open: bool = False, high_open: bool = False, unit: str = "") -> float:
-    """Return ``value`` as a float or raise :class:`ParameterError` naming ``name``."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} = {value!r} is not a number") from None
+class DataFileError(ParameterError):
+    """A data file (``data/*.toml``) is unreadable or holds a bad key or value.
+
+    The message starts with the file's path.
+    """
+
+
+def show(value) -> str:
+    """``repr`` for messages: plain for NumPy scalars, one line, at most 60 characters."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, int, float)):
+        with contextlib.suppress(TypeError, ValueError, OverflowError):
+            value = float(value)
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _kind(value) -> str:
+    if isinstance(value, str):
+        return "a string"
+    if value is None:
+        return "None"
+    return f"a {type(value).__name__}"
+
+
+def _range_text(low, high, low_open, high_open, allow_inf, unit) -> str:
+    lo = "(" if low_open or (low == -math.inf and not allow_inf) else "["
+    hi = ")" if high_open or (high == math.inf and not allow_inf) else "]"
+    u = f" {unit}" if unit else ""
+    return f"{lo}{low:g}, {high:g}{hi}{u}"
+
+
+def _in_range(name, shown, x, low, high, low_open, high_open, unit, allow_inf) -> float:
     below = x <= low if low_open else x < low
     above = x >= high if high_open else x > high
-    if math.isnan(x) or below or above:
-        lo = "(" if low_open else "["
-        hi = ")" if high_open else "]"
-        u = f" {unit}" if unit else ""
-        raise ParameterError(f"{name} = {value!r} is out of range: allowed {lo}{low:g}, {high:g}{hi}{u}")
+    if math.isnan(x) or below or above or (math.isinf(x) and not allow_inf):
+        rule = _range_text(low, high, low_open, high_open, allow_inf, unit)
+        raise ParameterError(f"{name} = {shown} is out of range: allowed {rule}")
     return x
 
 
-def positive(name: str, value: float, unit: str = "") -> float:
-    """Check ``value > 0``."""
-    return check_range(name, value, 0.0, low_open=True, unit=unit)
+def number(
+    name: str,
+    value,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+    allow_inf: bool = False,
+) -> float:
+    """``value`` as a float, or :class:`ParameterError` naming ``name``, the value and the rule.
+
+    ``value`` must be a real number (not ``bool``, not a string: ``'220'`` is refused),
+    not NaN, finite unless ``allow_inf``, and inside ``[low, high]`` (ends open with
+    ``low_open``/``high_open``).
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {show(value)} is not a number ({_kind(value)})")
+    try:
+        x = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"{name} = {show(value)} is not a number representable as a float") from None
+    return _in_range(name, show(value), x, low, high, low_open, high_open, unit, allow_inf)
+
+
+def check_range(
+    name: str,
+    value,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+    allow_inf: bool = False,
+) -> float:
+    """As :func:`number`, but a string (command line, CSV cell) is parsed as a number first."""
+    if isinstance(value, str):
+        try:
+            x = float(value)
+        except ValueError:
+            raise ParameterError(f"{name} = {show(value)} is not a number") from None
+        return _in_range(name, show(value), x, low, high, low_open, high_open, unit, allow_inf)
+    return number(
+        name, value, low, high, low_open=low_open, high_open=high_open, unit=unit, allow_inf=allow_inf
+    )
+
+
+def positive(name: str, value, unit: str = "", *, allow_inf: bool = False) -> float:
+    """:func:`number` with ``value > 0``."""
+    return number(name, value, 0.0, low_open=True, unit=unit, allow_inf=allow_inf)
+
+
+def integer(name: str, value, low: int, high: int, *, even: bool = False) -> int:
+    """``value`` as an int in ``[low, high]`` (an integral float such as ``4.0`` is accepted)."""
+    rule = f"{'even ' if even else ''}integers in [{low}, {high}]"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} = {show(value)} is not a number ({_kind(value)}): allowed {rule}")
+    if not isinstance(value, numbers.Integral):
+        try:
+            x = float(value)
+        except (TypeError, ValueError, OverflowError):
+            x = math.nan
+        if not x.is_integer():
+            raise ParameterError(f"{name} = {show(value)} is out of range: allowed {rule}")
+        value = x
+    n = int(value)
+    if not low <= n <= high or (even and n % 2):
+        raise ParameterError(f"{name} = {show(value)} is out of range: allowed {rule}")
+    return n
+
+
+def text(name: str, value) -> str:
+    """``value`` if it is a string, else :class:`ParameterError`."""
+    if not isinstance(value, str):
+        raise ParameterError(f"{name} = {show(value)} is not a string ({_kind(value)})")
+    return value
+
+
+def instance(name: str, value, cls):
+    """``value`` if it is a ``cls``, else :class:`ParameterError`."""
+    if not isinstance(value, cls):
+        raise ParameterError(f"{name} = {show(value)} is not a {cls.__name__}")
+    return value
+
+
+def finite_result(what: str, compute):
+    """``compute()``, refusing an overflow, a division by zero or a non-finite result.
+
+    ``what`` names the inputs in the message (``"V1 = 1e+200, s = 0.5"``).
+    """
+    try:
+        out = compute()
+    except (OverflowError, ZeroDivisionError, FloatingPointError) as exc:
+        raise ParameterError(f"{what}: no finite result ({exc})") from None
+    if not all(_finite(v) for v in (out if isinstance(out, tuple) else (out,))):
+        raise ParameterError(f"{what}: no finite result (inputs too large or too small)")
+    return out
+
+
+def _finite(v) -> bool:
+    if isinstance(v, complex):
+        return math.isfinite(v.real) and math.isfinite(v.imag)
+    if hasattr(v, "dtype"):  # NumPy array or scalar
+        import numpy as np
+
+        return bool(np.isfinite(v).all())
+    return math.isfinite(v)
+
+
+# --- data files -------------------------------------------------------------------------
 
 
 def read_toml(path: Path) -> dict:
-    """Read a TOML file; a syntax error names the file."""
+    """Read a TOML file; any failure (missing, unreadable, invalid TOML) names the file."""
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except FileNotFoundError:
-        raise ParameterError(f"{path}: file not found") from None
+        raise DataFileError(f"{path}: file not found") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: {exc}") from None
+        raise DataFileError(f"{path}: invalid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise DataFileError(f"{path}: invalid TOML: not UTF-8 ({exc.reason})") from None
+    except OSError as exc:
+        raise DataFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
-def build(cls, values: dict, source: str, skip: tuple[str, ...] = ()):
-    """Build the frozen dataclass ``cls`` from ``values``.
+def read_table(path: Path, table: str = "values", top: tuple[str, ...] = ("source",)) -> dict:
+    """The table ``[table]`` of the TOML file ``path``.
 
-    A missing or unknown key raises :class:`ParameterError` naming ``source``
-    (usually the TOML file and table) and the key. Fields listed in ``skip``
-    are not expected in ``values`` (they have defaults or come from elsewhere).
+    Besides that table the file may only hold the string keys ``top`` (a ``source`` line);
+    a stray top-level key or a missing table names the file.
     """
+    raw = read_toml(path)
+    values = raw.get(table)
+    if not isinstance(values, dict):
+        raise DataFileError(f"{path}: missing table [{table}]")
+    for key, val in raw.items():
+        if key == table:
+            continue
+        if key not in top:
+            raise DataFileError(
+                f"{path}: unknown top-level key {key!r} (allowed: [{table}], {', '.join(top)})"
+            )
+        if not isinstance(val, str):
+            raise DataFileError(f"{path}: {key} = {show(val)} is not a string ({_kind(val)})")
+    return values
+
+
+def build(cls, values: dict, source: str, skip: tuple[str, ...] = (), extra: dict | None = None):
+    """Build the frozen dataclass ``cls`` from ``values`` (and the keyword arguments ``extra``).
+
+    A missing or unknown key, or a value the constructor refuses, raises
+    :class:`DataFileError` naming ``source`` (usually the TOML file) and the key.
+    Fields listed in ``skip`` are not expected in ``values`` (they have defaults or come
+    from elsewhere, ``extra``).
+    """
+    extra = extra or {}
+    skip = tuple(skip) + tuple(extra)
     fields = [f.name for f in dataclasses.fields(cls) if f.init and f.name not in skip]
-    required = [f.name for f in dataclasses.fields(cls)
-                if f.init and f.name not in skip
-                and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    required = [
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.init
+        and f.name not in skip
+        and f.default is dataclasses.MISSING
+        and f.default_factory is dataclasses.MISSING
+    ]
     unknown = sorted(set(values) - set(fields))
     if unknown:
-        raise ParameterError(f"{source}: unknown key {unknown[0]!r} (allowed: {', '.join(fields)})")
+        raise DataFileError(f"{source}: unknown key {unknown[0]!r} (allowed: {', '.join(fields)})")
     missing = [k for k in required if k not in values]
     if missing:
-        raise ParameterError(f"{source}: missing key {missing[0]!r}")
-    return cls(**values)
+        raise DataFileError(f"{source}: missing key {missing[0]!r}")
+    try:
+        return cls(**values, **extra)
+    except ParameterError as exc:
+        raise DataFileError(f"{source}: {exc}") from None

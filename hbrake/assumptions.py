@@ -13,15 +13,60 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from hbrake._validate import DATA_DIR, ParameterError, check_range, read_toml
+from hbrake._validate import DATA_DIR, DataFileError, ParameterError, number, read_toml, show, text
 
 REGISTER = DATA_DIR / "assumptions.toml"
 THESIS_INPUTS = DATA_DIR / "scenario_thesis.toml"
 
+EXPECTED = {
+    "assumption": (
+        "machine_main.J",
+        "machine_aux.J",
+        "plug.t_end",
+        "plug.voltage_ratio",
+        "plug.coupling",
+        "foc.omega_m_cmd",
+        "foc.t_ramp",
+        "foc.decel_cmd",
+        "foc.speed_bandwidth",
+        "foc.flux_pu",
+        "foc.f_1",
+        "foc.coupling",
+        "foc.omega_stop",
+        "foc.t_after",
+        "hybrid.aux_supply",
+        "hybrid.engage_fraction",
+        "hybrid.voltage_ratio",
+        "hybrid.R_ext_referred",
+    ),
+    "thesis": (
+        "plug.t_brake",
+        "plug.R_ext",
+        "plug.load_pu",
+        "plug.soc0",
+        "foc.t_brake",
+        "foc.soc0",
+        "foc.omega_e_guard",
+        "foc.T_max",
+        "foc.P_max",
+        "hybrid.R_ext",
+    ),
+}
+"""Entries the code reads, per file (``kind``): a deleted or misspelt entry is named at load
+time, not found later as a missing key. A new entry is added to its file and here."""
+
+FIELDS_REQUIRED = ("value", "unit", "source", "reason")
+FIELDS_OPTIONAL = ("low", "high", "choices")
+
 
 @dataclass(frozen=True)
 class Entry:
-    """One scenario input."""
+    """One scenario input.
+
+    Checked on construction: ``unit``, ``source`` and ``reason`` are strings; a numeric entry
+    has finite ``low <= high`` and a ``value`` (a number, not a string) inside them; a choice
+    entry has a non-empty tuple of strings and no range, and its ``value`` is one of them.
+    """
 
     section: str
     """Parameter group, e.g. ``plug`` or ``machine_aux``."""
@@ -45,7 +90,42 @@ class Entry:
     """``assumption`` (register) or ``thesis`` (stated in the thesis)."""
 
     def __post_init__(self):
-        self.parse(self.value)
+        text("section", self.section)
+        text("key", self.key)
+        where = f"[{self.name}]"
+        try:
+            for field in ("unit", "source", "reason"):
+                text(field, getattr(self, field))
+            if self.kind not in EXPECTED:
+                raise ParameterError(f"kind = {show(self.kind)} is not one of {', '.join(EXPECTED)}")
+            if self.choices or not isinstance(self.choices, tuple):
+                self._check_choices()
+            else:
+                self._check_range()
+        except ParameterError as exc:
+            raise ParameterError(f"{where} {exc}") from None
+
+    def _check_choices(self):
+        c = self.choices
+        if not isinstance(c, tuple) or not c or not all(isinstance(x, str) and x for x in c):
+            raise ParameterError(f"choices = {show(c)} is not a list of strings")
+        if self.low is not None or self.high is not None:
+            raise ParameterError("has both choices and low/high: give one of them")
+        if self.value not in c:
+            raise ParameterError(f"value = {show(self.value)} is not one of the choices {', '.join(c)}")
+
+    def _check_range(self):
+        for end in ("low", "high"):
+            if getattr(self, end) is None:
+                raise ParameterError(f"missing key {end!r} (a numeric entry needs low and high)")
+            object.__setattr__(self, end, number(end, getattr(self, end)))
+        assert self.low is not None and self.high is not None
+        if self.low > self.high:
+            raise ParameterError(
+                f"low = {self.low:g} > high = {self.high:g}: the range must have low <= high"
+            )
+        value = number("value", self.value, self.low, self.high, unit=self.unit)
+        object.__setattr__(self, "value", value)
 
     @property
     def name(self) -> str:
@@ -62,36 +142,88 @@ class Entry:
     def parse(self, text) -> float | str:
         """Check a value (number, or string from the command line) against the range."""
         if self.choices:
-            if text not in self.choices:
-                raise ParameterError(f"{self.name} = {text!r} is not allowed: {self.allowed}")
+            if not isinstance(text, str) or text not in self.choices:
+                raise ParameterError(f"{self.name} = {show(text)} is not allowed: {self.allowed}")
             return text
+        if isinstance(text, bool):
+            raise ParameterError(f"{self.name} = {show(text)} is not a number (allowed {self.allowed})")
         try:
             x = float(text)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{self.name} = {text!r} is not a number (allowed {self.allowed})") from None
-        return check_range(self.name, x, self.low, self.high, unit=self.unit)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(
+                f"{self.name} = {show(text)} is not a number (allowed {self.allowed})"
+            ) from None
+        assert self.low is not None and self.high is not None
+        return number(self.name, x, self.low, self.high, unit=self.unit)
 
 
 def load_entries(path: Path, kind: str) -> dict[str, Entry]:
-    """Entries of one file keyed ``SECTION.KEY``, in file order."""
+    """Entries of one file keyed ``SECTION.KEY``, in file order.
+
+    Every failure (unreadable or invalid TOML, a stray, missing or misspelt key or entry, a
+    value of the wrong type, out of range, ``low > high``) raises
+    :class:`~hbrake._validate.DataFileError`, one line naming the file, the entry, the key,
+    the value and the rule.
+    """
     raw = read_toml(path)
     out = {}
-    required = ("value", "unit", "source", "reason")
-    optional = ("low", "high", "choices")
     for section, table in raw.items():
+        if not isinstance(table, dict):
+            raise DataFileError(
+                f"{path}: top-level key {section!r} = {show(table)} is not a table [SECTION.KEY] (stray key?)"
+            )
         for key, entry in table.items():
             where = f"{path}: [{section}.{key}]"
-            missing = [f for f in required if f not in entry]
+            if not isinstance(entry, dict):
+                raise DataFileError(
+                    f"{where} = {show(entry)} is not a table with {', '.join(FIELDS_REQUIRED)} (stray key?)"
+                )
+            unknown = sorted(set(entry) - set(FIELDS_REQUIRED) - set(FIELDS_OPTIONAL))
+            if unknown:
+                raise DataFileError(
+                    f"{where} unknown key {unknown[0]!r} (allowed: "
+                    f"{', '.join(FIELDS_REQUIRED + FIELDS_OPTIONAL)})"
+                )
+            missing = [f for f in FIELDS_REQUIRED if f not in entry]
             if not missing and "choices" not in entry:
                 missing = [f for f in ("low", "high") if f not in entry]
             if missing:
-                raise ParameterError(f"{where}: missing key {missing[0]!r}")
-            unknown = sorted(set(entry) - set(required) - set(optional))
-            if unknown:
-                raise ParameterError(f"{where}: unknown key {unknown[0]!r}")
-            e = Entry(section, key, entry["value"], entry["unit"], entry["source"], entry["reason"],
-                      entry.get("low"), entry.get("high"), tuple(entry.get("choices", ())), kind)
+                raise DataFileError(f"{where} missing key {missing[0]!r}")
+            choices = entry.get("choices", ())
+            if not isinstance(choices, (list, tuple)):
+                raise DataFileError(
+                    f'{where} choices = {show(choices)} is not a list of strings (write choices = ["a", "b"])'
+                )
+            try:
+                e = Entry(
+                    section,
+                    key,
+                    entry["value"],
+                    entry["unit"],
+                    entry["source"],
+                    entry["reason"],
+                    entry.get("low"),
+                    entry.get("high"),
+                    tuple(choices),
+                    kind,
+                )
+            except ParameterError as exc:
+                raise DataFileError(f"{path}: {exc}") from None
             out[e.name] = e
+    expected = EXPECTED.get(kind, ())
+    missing = [n for n in expected if n not in out]
+    if missing:
+        raise DataFileError(
+            f"{path}: missing entry [{missing[0]}] (every {kind} input the "
+            f"scenarios read must be in this file)"
+        )
+    unknown = [n for n in out if n not in expected]
+    if unknown:
+        raise DataFileError(
+            f"{path}: unknown entry [{unknown[0]}] (misspelt? allowed: "
+            f"{', '.join(expected)}; a new entry is also added to "
+            f"hbrake.assumptions.EXPECTED)"
+        )
     return out
 
 
@@ -113,3 +245,11 @@ def value(name: str) -> float | str:
         if name in entries:
             return entries[name].value
     raise ParameterError(f"no scenario input named {name!r}")
+
+
+def number_value(name: str) -> float:
+    """Default value of the numeric entry ``SECTION.KEY``."""
+    v = value(name)
+    if isinstance(v, str):
+        raise ParameterError(f"scenario input {name!r} is a choice ({v!r}), not a number")
+    return v

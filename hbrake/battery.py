@@ -52,7 +52,20 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
+from hbrake._validate import (
+    DATA_DIR,
+    MAX_SAMPLES,
+    DataFileError,
+    ParameterError,
+    build,
+    instance,
+    integer,
+    number,
+    positive,
+    read_table,
+    read_toml,
+    text,
+)
 
 CELL_FILE = DATA_DIR / "cell_li_ion_3v3_2ah3.toml"
 PACKS_FILE = DATA_DIR / "packs.toml"
@@ -92,37 +105,38 @@ class BatteryParameters:
     """Battery response time: time constant of the current filter giving ``i*`` (s)."""
     name: str = ""
     """Label used in tables and plots."""
-    cell: "BatteryParameters | None" = None
+    cell: BatteryParameters | None = None
     """The cell a pack is built from (:meth:`from_cell`); ``None`` for a cell."""
 
     def __post_init__(self):
         for field, unit in (("E_0", "V"), ("R", "Ω"), ("K", "V/Ah"), ("A", "V"),
                             ("B", "1/Ah"), ("Q", "Ah"), ("V_nom", "V"), ("tau", "s")):
             object.__setattr__(self, field, positive(field, getattr(self, field), unit))
-        if self.cell is not None and not isinstance(self.cell, BatteryParameters):
-            raise ParameterError(f"cell = {self.cell!r} is not a BatteryParameters")
+        text("name", self.name)
+        if self.cell is not None:
+            instance("cell", self.cell, BatteryParameters)
 
     @classmethod
-    def from_toml(cls, path: Path, name: str = "") -> "BatteryParameters":
-        """Load a cell (``[values]``: E_0, R, K, A, B, Q, V_nom, tau) from ``path``."""
-        raw = read_toml(path)
-        values = raw.get("values")
-        if not isinstance(values, dict):
-            raise ParameterError(f"{path}: missing table [values]")
-        return build(cls, {**values, "name": name}, f"{path}", skip=("cell",))
+    def from_toml(cls, path: Path, name: str = "") -> BatteryParameters:
+        """Load a cell (``[values]``: E_0, R, K, A, B, Q, V_nom, tau) from ``path``.
+
+        Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+        """
+        return build(cls, read_table(path), f"{path}", skip=("cell",),
+                     extra={"name": text("name", name)})
 
     @classmethod
-    def from_cell(cls, cell: "BatteryParameters", V_nom: float, Q: float,
-                  name: str = "") -> "BatteryParameters":
+    def from_cell(cls, cell: BatteryParameters, V_nom: float, Q: float,
+                  name: str = "") -> BatteryParameters:
         """The pack of rating ``(V_nom, Q)`` built from ``cell``, eqs A3.1–A3.5.
 
         ``N_s = V_nom/cell.V_nom`` in series, ``N_p = Q/cell.Q`` in parallel (real numbers,
         as in Appendix 3); ``tau`` is the cell's.
         """
-        if not isinstance(cell, BatteryParameters):
-            raise ParameterError(f"cell = {cell!r} is not a BatteryParameters")
+        instance("cell", cell, BatteryParameters)
         V_nom = positive("V_nom", V_nom, "V")
         Q = positive("Q", Q, "Ah")
+        text("name", name)
         n_s = V_nom / cell.V_nom  # V_batt(2)/V_batt(1)
         n_p = Q / cell.Q          # Q(2)/Q(1)
         return cls(
@@ -159,19 +173,35 @@ def thesis_cell() -> BatteryParameters:
     return BatteryParameters.from_toml(CELL_FILE, "3.3-V 2.3-Ah Li-ion cell")
 
 
-def _pack_rating(section: str) -> tuple[float, float]:
-    raw = read_toml(PACKS_FILE)
+PACK_V_NOM_MAX = 1500.0
+"""Largest pack rating accepted from ``packs.toml`` (V): the 1500-V DC limit of low-voltage
+equipment (IEC 60038), above every traction pack; a typo such as 1e6 V is refused."""
+PACK_Q_MAX = 1000.0
+"""Largest pack capacity accepted from ``packs.toml`` (Ah)."""
+
+
+def _pack_rating(section: str, path: Path | None = None) -> tuple[float, float]:
+    """``(V_nom, Q)`` of table ``[section]`` of ``packs.toml`` (or ``path``)."""
+    path = PACKS_FILE if path is None else path
+    raw = read_toml(path)
+    unknown = sorted(set(raw) - {"main", "aux"})
+    if unknown:
+        raise DataFileError(f"{path}: unknown top-level key {unknown[0]!r} (allowed: [main], [aux])")
     table = raw.get(section)
-    source = f"{PACKS_FILE} [{section}]"
+    source = f"{path}: [{section}]"
     if not isinstance(table, dict):
-        raise ParameterError(f"{PACKS_FILE}: missing table [{section}]")
+        raise DataFileError(f"{path}: missing table [{section}]")
     unknown = sorted(set(table) - {"V_nom", "Q"})
     if unknown:
-        raise ParameterError(f"{source}: unknown key {unknown[0]!r} (allowed: V_nom, Q)")
+        raise DataFileError(f"{source} unknown key {unknown[0]!r} (allowed: V_nom, Q)")
     for key in ("V_nom", "Q"):
         if key not in table:
-            raise ParameterError(f"{source}: missing key {key!r}")
-    return table["V_nom"], table["Q"]
+            raise DataFileError(f"{source} missing key {key!r}")
+    try:
+        return (number("V_nom", table["V_nom"], 0.0, PACK_V_NOM_MAX, low_open=True, unit="V"),
+                number("Q", table["Q"], 0.0, PACK_Q_MAX, low_open=True, unit="Ah"))
+    except ParameterError as exc:
+        raise DataFileError(f"{source} {exc}") from None
 
 
 def thesis_pack_main() -> BatteryParameters:
@@ -233,13 +263,15 @@ class BatteryModel:
 
 
 def soc(p: BatteryParameters, it: float) -> float:
-    """State of charge ``1 − it/Q`` (eq. 2.53), a fraction."""
-    return 1.0 - it / p.Q
+    """State of charge ``1 − it/Q`` (eq. 2.53), a fraction; ``it`` a finite number (Ah)."""
+    instance("p", p, BatteryParameters)
+    return 1.0 - number("it", it, unit="Ah") / p.Q
 
 
 def it_from_soc(p: BatteryParameters, soc: float) -> float:
     """Extracted charge ``(1 − SOC) Q`` (Ah) for ``soc`` in [0, 1]."""
-    soc = check_range("soc", soc, 0.0, 1.0)
+    instance("p", p, BatteryParameters)
+    soc = number("soc", soc, 0.0, 1.0)
     return (1.0 - soc) * p.Q
 
 
@@ -251,12 +283,12 @@ def discharge_curve(p: BatteryParameters, current: float, n: int = 200) -> pd.Da
     Returns ``n`` points, columns ``capacity_Ah`` (``it``) and ``voltage_V``, from
     ``it = 0`` to the capacity where the voltage reaches 0 (the discharge voltage goes
     to −∞ as ``it → Q``, so it always reaches 0 before ``it = Q``; the last point is
-    that root, within 1e-12 Ah, with its voltage set to 0).
+    that root, within 1e-12 Ah, with its voltage set to 0). ``current`` is finite and
+    > 0; ``n`` is an integer in [2, 1e6] (bounded memory).
     """
+    instance("p", p, BatteryParameters)
     current = positive("current", current, "A")
-    if isinstance(n, bool) or not float(n).is_integer() or n < 2:
-        raise ParameterError(f"n = {n!r} is out of range: allowed integers >= 2")
-    n = int(n)
+    n = integer("n", n, 2, MAX_SAMPLES)
     m = BatteryModel(p)
 
     def v(it):
@@ -268,7 +300,12 @@ def discharge_curve(p: BatteryParameters, current: float, n: int = 200) -> pd.Da
         raise ParameterError(
             f"current = {current!r} A gives a full-charge voltage {v0:.6g} V outside "
             f"(0, {m.V_max:g}] V: no discharge curve")
-    it_end = brentq(v, 0.0, p.Q * (1.0 - 1e-12), xtol=1e-12, rtol=4 * np.finfo(float).eps)
+    it_top = p.Q * (1.0 - 1e-12)
+    if not v(it_top) < 0.0:
+        raise ParameterError(
+            f"current = {current!r} A: the voltage of {p.name or 'this battery'} stays above 0 "
+            f"up to it = Q (K = {p.K:g} too small for the model): no discharge curve")
+    it_end = brentq(v, 0.0, it_top, xtol=1e-12, rtol=4 * np.finfo(float).eps)
     it = np.linspace(0.0, it_end, n)
     volts = v(it)
     volts[-1] = 0.0

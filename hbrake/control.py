@@ -15,12 +15,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from hbrake._validate import positive
+from hbrake._validate import ParameterError, number, positive
 
 
 @dataclass(frozen=True)
 class CurrentRegulatorGains:
-    """Gains of the synchronous current regulator (eqs 3.22–3.24)."""
+    """Gains of the synchronous current regulator (eqs 3.22–3.24).
+
+    The plain constructor does not check its fields: the book builds it with sympy symbols
+    to derive the closed loop. :meth:`from_pole_placement` checks its inputs.
+    """
 
     K_r: float
     """Regulator gain (Ω)."""
@@ -30,17 +34,24 @@ class CurrentRegulatorGains:
     """Magnitude of the double closed-loop pole (rad/s)."""
 
     @classmethod
-    def from_pole_placement(cls, L_T: float, f_1: float) -> "CurrentRegulatorGains":
-        """Eqs 3.22–3.24: ``s_1 = pi f_1 / 5``, ``K_r = 2 L_T s_1``, ``tau_r = 2 / s_1``."""
-        positive("L_T", L_T, "H")
-        positive("f_1", f_1, "Hz")
+    def from_pole_placement(cls, L_T: float, f_1: float) -> CurrentRegulatorGains:
+        """Eqs 3.22–3.24: ``s_1 = pi f_1 / 5``, ``K_r = 2 L_T s_1``, ``tau_r = 2 / s_1``.
+
+        ``L_T`` and ``f_1`` must be finite positive numbers (:class:`ParameterError` otherwise).
+        """
+        L_T = positive("L_T", L_T, "H")
+        f_1 = positive("f_1", f_1, "Hz")
         s_1 = math.pi * f_1 / 5.0
         return cls(K_r=2.0 * L_T * s_1, tau_r=2.0 / s_1, s_1=s_1)
 
 
 @dataclass(frozen=True)
 class SpeedController:
-    """Anti-windup PI speed controller (Fig. 3.10) on mechanical speed."""
+    """Anti-windup PI speed controller (Fig. 3.10) on mechanical speed.
+
+    Every field is a finite number (stored as a float): ``K_p > 0``, ``K_i ≥ 0``,
+    ``K_aw ≥ 0``, ``T_max > 0``; ``P_max > 0`` may be ``inf`` (no power limit).
+    """
 
     K_p: float
     """Proportional gain (N·m·s/rad)."""
@@ -51,14 +62,31 @@ class SpeedController:
     T_max: float
     """Torque limit (N·m)."""
     P_max: float
-    """Power limit (W): |T*| <= P_max/|omega_m| above the base speed."""
+    """Power limit (W): |T*| <= P_max/|omega_m| above the base speed; ``inf``: no limit."""
+
+    def __post_init__(self):
+        for field, low, low_open, unit in (("K_p", 0.0, True, "N m s/rad"),
+                                           ("K_i", 0.0, False, "N m/rad"),
+                                           ("K_aw", 0.0, False, "1/s"),
+                                           ("T_max", 0.0, True, "N m")):
+            object.__setattr__(self, field, number(field, getattr(self, field), low,
+                                                   low_open=low_open, unit=unit))
+        object.__setattr__(self, "P_max", positive("P_max", self.P_max, "W", allow_inf=True))
 
     @classmethod
-    def from_bandwidth(cls, J: float, bandwidth: float, T_max: float, P_max: float) -> "SpeedController":
-        """Critically damped pole placement on ``J dω/dt = T``: K_p = 2 w J, K_i = w² J, K_aw = K_i/K_p."""
-        positive("J", J, "kg m^2")
-        positive("bandwidth", bandwidth, "rad/s")
+    def from_bandwidth(cls, J: float, bandwidth: float, T_max: float, P_max: float) -> SpeedController:
+        """Critically damped pole placement on ``J dω/dt = T``: K_p = 2 w J, K_i = w² J, K_aw = K_i/K_p.
+
+        ``J``, ``bandwidth`` and ``T_max`` must be finite positive numbers, ``P_max`` positive
+        (``inf``: no power limit); :class:`ParameterError` otherwise.
+        """
+        J = positive("J", J, "kg m^2")
+        bandwidth = positive("bandwidth", bandwidth, "rad/s")
+        T_max = positive("T_max", T_max, "N m")
+        P_max = positive("P_max", P_max, "W", allow_inf=True)
         K_p, K_i = 2.0 * bandwidth * J, bandwidth ** 2 * J
+        if not (0.0 < K_p < math.inf and K_i < math.inf):
+            raise ParameterError(f"J = {J!r}, bandwidth = {bandwidth!r}: the gains overflow")
         return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
 
     def torque_limit(self, omega_m: float) -> float:

@@ -25,7 +25,18 @@ from pathlib import Path
 import numpy as np
 
 from hbrake import assumptions
-from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
+from hbrake._validate import (
+    DATA_DIR,
+    ParameterError,
+    build,
+    finite_result,
+    instance,
+    integer,
+    number,
+    positive,
+    read_table,
+    text,
+)
 
 SQRT3 = math.sqrt(3.0)
 
@@ -41,7 +52,7 @@ class InductionMachineParameters:
     V_ll_rms: float
     """Rated line-line rms voltage (V)."""
     P: int
-    """Number of poles (even, positive)."""
+    """Number of poles (even integer, 2 to 1000)."""
     R_s: float
     """Stator resistance (Ω)."""
     R_r: float
@@ -64,26 +75,27 @@ class InductionMachineParameters:
     """Label used in tables and plots."""
 
     def __post_init__(self):
+        # Finite positive numbers (a string such as '220' is refused), stored as floats.
         for field, unit in (("V_ll_rms", "V"), ("R_s", "Ω"), ("R_r", "Ω"), ("X_ls", "Ω"),
                             ("X_lr", "Ω"), ("X_m", "Ω"), ("f_b", "Hz"), ("T_b", "N m"),
                             ("I_b", "A"), ("J", "kg m^2")):
-            positive(field, getattr(self, field), unit)
-        if isinstance(self.P, bool) or not float(self.P).is_integer() or self.P <= 0 or self.P % 2:
-            raise ParameterError(f"P = {self.P!r} is out of range: allowed even integers >= 2")
-        object.__setattr__(self, "P", int(self.P))
+            object.__setattr__(self, field, positive(field, getattr(self, field), unit))
+        object.__setattr__(self, "P", integer("P", self.P, 2, 1000, even=True))
+        text("name", self.name)
 
     @classmethod
-    def from_toml(cls, path: Path, J: float, name: str = "") -> "InductionMachineParameters":
-        """Load a machine table (``[values]``) from ``path``; ``J`` comes from the register."""
-        raw = read_toml(path)
-        values = raw.get("values")
-        if not isinstance(values, dict):
-            raise ParameterError(f"{path}: missing table [values]")
-        return build(cls, {**values, "J": J, "name": name}, f"{path}", skip=())
+    def from_toml(cls, path: Path, J: float, name: str = "") -> InductionMachineParameters:
+        """Load a machine table (``[values]``) from ``path``; ``J`` comes from the register.
 
-    def with_external_rotor_resistance(self, R_ext: float) -> "InductionMachineParameters":
+        Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+        """
+        J = positive("J", J, "kg m^2")
+        values = read_table(path)
+        return build(cls, values, f"{path}", extra={"J": J, "name": text("name", name)})
+
+    def with_external_rotor_resistance(self, R_ext: float) -> InductionMachineParameters:
         """The same machine with ``R_ext`` (Ω, referred to the stator) in series with the rotor."""
-        R_ext = check_range("R_ext", R_ext, 0.0, unit="Ω")
+        R_ext = number("R_ext", R_ext, 0.0, unit="Ω")
         return dataclasses.replace(self, R_r=self.R_r + R_ext)
 
     @property
@@ -150,13 +162,13 @@ class InductionMachineParameters:
 def thesis_table_ii() -> InductionMachineParameters:
     """The 50-hp main traction motor (Table II), J from the register."""
     return InductionMachineParameters.from_toml(
-        DATA_DIR / "table_ii_50hp.toml", assumptions.value("machine_main.J"), "50-hp main motor")
+        DATA_DIR / "table_ii_50hp.toml", assumptions.number_value("machine_main.J"), "50-hp main motor")
 
 
 def thesis_table_iii() -> InductionMachineParameters:
     """The 3-hp auxiliary motor (Table III), J from the register."""
     return InductionMachineParameters.from_toml(
-        DATA_DIR / "table_iii_3hp.toml", assumptions.value("machine_aux.J"), "3-hp auxiliary motor")
+        DATA_DIR / "table_iii_3hp.toml", assumptions.number_value("machine_aux.J"), "3-hp auxiliary motor")
 
 
 # --- transforms, eqs 2.21–2.24 -------------------------------------------------------
@@ -296,47 +308,75 @@ class DqModel:
         return A, B
 
     def steady_state(self, v_qs: float, v_ds: float, omega_e: float, omega_r: float) -> np.ndarray:
-        """Flux linkages (F_qs, F_ds, F_qr, F_dr) at steady state for constant inputs."""
+        """Flux linkages (F_qs, F_ds, F_qr, F_dr) at steady state for constant inputs.
+
+        The inputs must be finite numbers; a singular system or a non-finite solution raises
+        :class:`ParameterError`.
+        """
+        v_qs, v_ds = number("v_qs", v_qs, unit="V"), number("v_ds", v_ds, unit="V")
+        omega_e = number("omega_e", omega_e, unit="rad/s")
+        omega_r = number("omega_r", omega_r, unit="rad/s")
         A, B = self.state_matrix(omega_e, omega_r)
-        return np.linalg.solve(A, -B @ np.array([v_qs, v_ds]))
+        what = f"v_qs = {v_qs!r}, v_ds = {v_ds!r}, omega_e = {omega_e!r}, omega_r = {omega_r!r}"
+        try:
+            return finite_result(what, lambda: np.linalg.solve(A, -B @ np.array([v_qs, v_ds])))
+        except np.linalg.LinAlgError as exc:
+            raise ParameterError(f"{what}: no steady state ({exc})") from None
 
 
 # --- steady-state equivalent circuits, eqs 2.19–2.20 ---------------------------------
 
 def _slip_check(s: float) -> float:
+    s = number("s", s)
     if s == 0.0:
         raise ParameterError("s = 0 is out of range: slip must be non-zero (no torque at s = 0)")
-    return float(s)
+    return s
+
+
+def _circuit_inputs(p, V1, s):
+    instance("p", p, InductionMachineParameters)
+    return number("V1", V1, 0.0, unit="V"), _slip_check(s)
 
 
 def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
-    """Eq. 2.20: approximate-circuit torque (N·m) for phase rms voltage ``V1`` at rated frequency."""
-    s = _slip_check(s)
+    """Eq. 2.20: approximate-circuit torque (N·m) for phase rms voltage ``V1`` at rated frequency.
+
+    ``V1 ≥ 0`` and ``s ≠ 0`` finite; a result that overflows raises :class:`ParameterError`.
+    """
+    V1, s = _circuit_inputs(p, V1, s)
     w_s = p.omega_sync_mech
-    return 3.0 / w_s * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r / s
+    return finite_result(f"V1 = {V1!r}, s = {s!r}", lambda: (
+        3.0 / w_s * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r / s))
 
 
 def power_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
     """Eq. 2.19: approximate-circuit mechanical power (W)."""
-    s = _slip_check(s)
-    return 3.0 * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r * (1 - s) / s
+    V1, s = _circuit_inputs(p, V1, s)
+    return finite_result(f"V1 = {V1!r}, s = {s!r}", lambda: (
+        3.0 * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r * (1 - s) / s))
 
 
 def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float | None = None):
     """Exact per-phase circuit (magnetising branch at its place).
 
-    ``V1`` is the phase rms voltage at frequency ``f`` (default ``f_b``); returns
+    ``V1`` is the phase rms voltage at frequency ``f`` (default ``f_b``, finite and > 0:
+    at ``f = 0`` the synchronous speed and the torque are undefined); returns
     ``(torque N·m, stator current phasor A rms, rotor current phasor A rms)``.
     """
-    s = _slip_check(s)
-    k = (p.f_b if f is None else f) / p.f_b
-    Z_r = p.R_r / s + 1j * k * p.X_lr
-    Z_m = 1j * k * p.X_m
-    Z = p.R_s + 1j * k * p.X_ls + Z_m * Z_r / (Z_m + Z_r)
-    I_s = V1 / Z
-    I_r = I_s * Z_m / (Z_m + Z_r)
-    w_s = 2.0 * (2.0 * math.pi * (p.f_b if f is None else f)) / p.P
-    return 3.0 * abs(I_r) ** 2 * p.R_r / s / w_s, I_s, I_r
+    V1, s = _circuit_inputs(p, V1, s)
+    f = p.f_b if f is None else positive("f", f, "Hz")
+
+    def compute():
+        k = f / p.f_b
+        Z_r = p.R_r / s + 1j * k * p.X_lr
+        Z_m = 1j * k * p.X_m
+        Z = p.R_s + 1j * k * p.X_ls + Z_m * Z_r / (Z_m + Z_r)
+        I_s = V1 / Z
+        I_r = I_s * Z_m / (Z_m + Z_r)
+        w_s = 2.0 * (2.0 * math.pi * f) / p.P
+        return 3.0 * abs(I_r) ** 2 * p.R_r / s / w_s, I_s, I_r
+
+    return finite_result(f"V1 = {V1!r}, s = {s!r}, f = {f!r}", compute)
 
 
 

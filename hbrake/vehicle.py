@@ -40,7 +40,7 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
-from hbrake._validate import DATA_DIR, ParameterError, build, check_range, positive, read_toml
+from hbrake._validate import DATA_DIR, ParameterError, build, instance, number, positive, read_table
 
 V_EPS = 0.01
 """Speed scale of the smooth sign of the road load (m/s).
@@ -86,23 +86,19 @@ class VehicleParameters:
     def __post_init__(self):
         for field, unit in (("m_v", "kg"), ("A_f", "m^2"), ("r_w", "m"), ("g_dr", "-"),
                             ("P_m", "W"), ("T_m", "N m"), ("rho", "kg/m^3"), ("g", "m/s^2")):
-            positive(field, getattr(self, field), unit)
+            object.__setattr__(self, field, positive(field, getattr(self, field), unit))
         for field in ("C_d", "f_r", "mu_s0"):
-            check_range(field, getattr(self, field), 0.0)
-        check_range("eta_dr", self.eta_dr, 0.0, 1.0, low_open=True)
-        check_range("s_x", self.s_x, 0.0, 1.0, high_open=True)
-        for f in ("m_v", "C_d", "A_f", "f_r", "r_w", "g_dr", "eta_dr", "s_x", "mu_s0", "P_m",
-                  "T_m", "rho", "g"):
-            object.__setattr__(self, f, float(getattr(self, f)))
+            object.__setattr__(self, field, number(field, getattr(self, field), 0.0))
+        object.__setattr__(self, "eta_dr", number("eta_dr", self.eta_dr, 0.0, 1.0, low_open=True))
+        object.__setattr__(self, "s_x", number("s_x", self.s_x, 0.0, 1.0, high_open=True))
 
     @classmethod
-    def from_toml(cls, path: Path) -> "VehicleParameters":
-        """Load Table I (``[values]``) from ``path``; ``rho`` and ``g`` may be given there too."""
-        raw = read_toml(path)
-        values = raw.get("values")
-        if not isinstance(values, dict):
-            raise ParameterError(f"{path}: missing table [values]")
-        return build(cls, dict(values), f"{path}")
+    def from_toml(cls, path: Path) -> VehicleParameters:
+        """Load Table I (``[values]``) from ``path``; ``rho`` and ``g`` may be given there too.
+
+        Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+        """
+        return build(cls, dict(read_table(path)), f"{path}")
 
     @cached_property
     def r_eff(self) -> float:
@@ -184,7 +180,12 @@ def dVx_dt(p: VehicleParameters, V_x: float, omega_w: float, alpha: float = 0.0,
 # --- drive line, eqs 2.8–2.18 -----------------------------------------------------------
 
 def vehicle_speed(p: VehicleParameters, omega_m: float) -> float:
-    """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s)."""
+    """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s), finite."""
+    if type(omega_m) is not float:
+        instance("p", p, VehicleParameters)
+        omega_m = number("omega_m", omega_m, unit="rad/s")
+    elif not -math.inf < omega_m < math.inf:
+        number("omega_m", omega_m, unit="rad/s")
     return p.r_eff * omega_m / p.g_dr
 
 
@@ -205,7 +206,7 @@ def tractive_effort_max(p: VehicleParameters, omega_m: float) -> float:
     P_m η_f / V_x above it (V_x from eq. 2.9). The two branches meet at ω_b: there
     P_m η_f / V_x = T_m ω_b η_dr (1 − s_x) g_dr / (r_w (1 − s_x) ω_b) = T_m g_dr η_dr / r_w.
     """
-    omega_m = check_range("omega_m", omega_m, 0.0, unit="rad/s")
+    omega_m = number("omega_m", omega_m, 0.0, unit="rad/s")
     if omega_m <= p.omega_b_mech:
         return p.T_m * p.g_dr * p.eta_dr / p.r_w
     return p.P_m * drive_line_efficiency(p) / vehicle_speed(p, omega_m)
@@ -228,8 +229,16 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
 
     ``smooth=True`` (the simulation's form) multiplies by ``tanh(V_x / V_EPS)``: zero at
     standstill, odd in ``V_x``. ``smooth=False`` is eq. 2.18 as printed (for V_x > 0).
+    ``V_x`` must be a finite number whose load is finite (checked at no cost for floats: this
+    is on the simulation's right-hand side).
     """
+    if type(V_x) is not float:
+        instance("p", p, VehicleParameters)
+        V_x = number("V_x", V_x, unit="m/s")
     F = p.F_roll_flat + p.k_aero * V_x * V_x
+    if not F < math.inf:  # NaN or inf speed, or a load that overflows
+        raise ParameterError(f"V_x = {V_x!r} is out of range: allowed finite speeds (m/s) "
+                             f"with a finite road load")
     return F * math.tanh(V_x / V_EPS) if smooth else F
 
 

@@ -37,17 +37,17 @@ def test_table_i_loads():
 
 
 @pytest.mark.parametrize("field, bad, range_text", [
-    ("m_v", -1313.0, "(0, inf]"),
-    ("A_f", 0.0, "(0, inf]"),
-    ("r_w", -0.29, "(0, inf]"),
-    ("g_dr", 0.0, "(0, inf]"),
+    ("m_v", -1313.0, "(0, inf)"),
+    ("A_f", 0.0, "(0, inf)"),
+    ("r_w", -0.29, "(0, inf)"),
+    ("g_dr", 0.0, "(0, inf)"),
     ("eta_dr", 1.2, "(0, 1]"),
     ("eta_dr", 0.0, "(0, 1]"),
     ("s_x", 1.0, "[0, 1)"),
     ("s_x", -0.1, "[0, 1)"),
-    ("f_r", -0.009, "[0, inf]"),
-    ("C_d", -0.3, "[0, inf]"),
-    ("rho", 0.0, "(0, inf]"),
+    ("f_r", -0.009, "[0, inf)"),
+    ("C_d", -0.3, "[0, inf)"),
+    ("rho", 0.0, "(0, inf)"),
 ])
 def test_bad_value_names_parameter_and_range(field, bad, range_text):
     with pytest.raises(ParameterError) as exc:
