@@ -189,8 +189,8 @@ def load_entries(path: Path, kind: str) -> dict[str, Entry]:
                 missing = [f for f in ("low", "high") if f not in entry]
             if missing:
                 raise DataFileError(f"{where} missing key {missing[0]!r}")
-            choices = entry.get("choices", ())
-            if not isinstance(choices, (list, tuple)):
+            choices = entry.get("choices", [])
+            if not isinstance(choices, list) or ("choices" in entry and not choices):
                 raise DataFileError(
                     f'{where} choices = {show(choices)} is not a list of strings (write choices = ["a", "b"])'
                 )
