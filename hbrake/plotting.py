@@ -336,3 +336,393 @@ def plot_cell_discharge(cell, rates=(0.5, 1.0, 2.0)):
     ax.set_title(f"Discharge of the {cell.V_nom:g}-V {cell.Q:g}-Ah cell, eq. 2.52")
     ax.legend(loc="lower left")
     return fig
+
+
+# --- chapter 3: thesis values labelled on the axes ----------------------------------------
+def annotate_thesis(ax, value, kind: str, text: str, at=None, pos=(0.99, "above")):
+    """Draw one thesis-stated value with :func:`mark_thesis` and label it on the axes (not
+    in the legend): a level at y = value, a time at x = value or a point (at, value).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    value : float
+    kind : {"level", "time", "point"}
+    text : str
+        The label written next to the mark.
+    at : float, optional
+        x of a point.
+    pos : (float, str), optional
+        Axes-fraction x of a level's label and ``"above"`` or ``"below"`` the mark.
+
+    Returns
+    -------
+    matplotlib.artist.Artist
+        The mark (its legend label is ``"_thesis"``, i.e. hidden).
+    """
+    art = mark_thesis(ax, value, kind=kind, at=at, label="_thesis")
+    x, where = pos
+    up = where == "above"
+    if kind == "time":
+        ax.annotate(text, xy=(value, 0.98), xycoords=("data", "axes fraction"), xytext=(3, 0),
+                    textcoords="offset points", rotation=90, ha="left", va="top", fontsize=7.5)
+    elif kind == "point":
+        ax.annotate(text, xy=(at, value), xytext=(8, 3 if up else -3), textcoords="offset points",
+                    ha="left", va="bottom" if up else "top", fontsize=7.5)
+    else:
+        ax.annotate(text, xy=(x, value), xycoords=("axes fraction", "data"),
+                    xytext=(0, 2 if up else -2), textcoords="offset points",
+                    ha="right" if x > 0.5 else "left", va="bottom" if up else "top",
+                    fontsize=7.5)
+    return art
+
+
+def mark_rows(ax, tv, figure: str, unit: str, t_brake=None, skip=(), at=None, pos=None) -> list:
+    """Draw the thesis-values rows of ``figure`` that live on this axis, labelled.
+
+    Rows in ``unit`` are levels (or points at the x in ``at``, keyed by id), rows in seconds
+    times (a lower bound on a braking duration at ``t_brake + value``); changes and ratios
+    are not drawable and are skipped.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    tv : pandas.DataFrame
+        ``thesis_values()`` (column ``id``, not the index).
+    figure : str
+        The thesis figure, e.g. ``"3.2"``.
+    unit : str
+        The unit of the axis' values.
+    t_brake : float, optional
+        Brake time for lower-bound durations.
+    skip : sequence of str
+        Row ids not to draw here.
+    at, pos : dict, optional
+        Row id to the x of a point, and to the label position of :func:`annotate_thesis`.
+
+    Returns
+    -------
+    list of str
+        The ids drawn.
+    """
+    drawn, at, pos = [], at or {}, pos or {}
+    for _, r in tv[tv.figure == figure].iterrows():
+        if r.id in skip or r.reading in ("change", "ratio"):
+            continue
+        p = pos.get(r.id, (0.99, "above"))
+        if r.unit == "s" and r.reading == "lower_bound":
+            annotate_thesis(ax, t_brake + r.value, "time",
+                            f"thesis: stop > {r.value:g} s after the brake")
+        elif r.unit == "s":
+            annotate_thesis(ax, r.value, "time", thesis_label(r.value, None, "s"))
+        elif r.unit == unit and r.id in at:
+            annotate_thesis(ax, r.value, "point", thesis_label(r.value, None, unit),
+                            at=at[r.id], pos=p)
+        elif r.unit == unit:
+            annotate_thesis(ax, r.value, "level", thesis_label(r.value, None, unit), pos=p)
+        else:
+            continue
+        drawn.append(r.id)
+    return drawn
+
+
+def legend_with_thesis(ax, **kw):
+    """The curves' legend plus one entry for the (labelled) thesis values."""
+    from matplotlib.lines import Line2D
+
+    h, lab = ax.get_legend_handles_labels()
+    h.append(Line2D([], [], color=THESIS_COLOUR, ls="--", lw=1.1, marker="o", mfc="none", ms=5))
+    lab.append("thesis-stated value (labelled)")
+    return ax.legend(h, lab, **kw)
+
+
+def plug_styles(R_ext: float) -> list[dict]:
+    """Line styles of the three plug-braking runs: default, thesis coupling, R_ext."""
+    return [series("P", label="power coupling (default)"),
+            dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+            dict(color=COLOURS[4], ls="-.", label=f"$R_\\mathrm{{ext}}$ = {R_ext:g} Ω")]
+
+
+def plot_plug_speed(plug: dict, styles, tv, omega_b: float):
+    """Fig. 3.2: rotor speed of the plug-braking runs and RMF speed of the default run.
+
+    Parameters
+    ----------
+    plug : dict
+        Label to ``Result`` (the first is the default run).
+    styles : list of dict
+        Line keywords per run (:func:`plug_styles`).
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    omega_b : float
+        Base electrical speed of the auxiliary motor (rad/s), for the thesis's slip.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+        The thesis rows drawn.
+    """
+    P0 = next(iter(plug.values()))
+    tvi = tv.set_index("id")
+    fig, axes = new_figure(2, 1)
+    for res, st in zip(plug.values(), styles):
+        axes[0].plot(res.frame.time_s, res.frame.omega_r_elec_rad_s, **st)
+    axes[1].plot(P0.frame.time_s, P0.frame.omega_e_aux_rad_s, color=COLOURS[0], lw=2.4,
+                 label="RMF speed $\\omega_e$ (supply cut at standstill)")
+    slip = tvi.loc["plug_slip_initial", "value"]
+    w_slip = (1.0 - slip) * omega_b
+    annotate_thesis(axes[0], w_slip, "level", f"thesis: {100 * slip:g} % slip, i.e. "
+                    f"{w_slip:.1f} rad/s", pos=(0.99, "below"))
+    drawn = mark_rows(axes[0], tv, "3.2", "rad/s",
+                      skip=("plug_omega_rmf_before", "plug_omega_rmf_after"))
+    drawn += mark_rows(axes[1], tv, "3.2", "rad/s", skip=("plug_t_brake", "plug_t_stop"),
+                       pos={"plug_omega_rmf_before": (0.99, "below"),
+                            "plug_omega_rmf_after": (0.01, "above")})
+    axes[0].set_title("Fig. 3.2: rotor speed and RMF speed during plug braking (auxiliary motor)")
+    label_axes(axes[0], "time t (s)", "rotor speed $\\omega_r$ (rad/s)")
+    label_axes(axes[1], "time t (s)", "RMF speed $\\omega_e$ (rad/s)")
+    legend_with_thesis(axes[0], fontsize=7.5, loc="lower left")
+    axes[1].legend(fontsize=7.5, loc="center right")
+    return fig, drawn + ["plug_slip_initial"]
+
+
+def plot_runs(runs: dict, styles, tv, column: str, figure: str, unit: str, title: str,
+              ylabel: str, scale: float = 1.0, pos=None, legend=None, zero=False, lw=None,
+              thesis_legend=True, extra=()):
+    """One column of several runs against time, with the thesis rows of ``figure``.
+
+    Parameters
+    ----------
+    runs : dict
+        Label to ``Result``.
+    styles : list of dict
+        Line keywords per run.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    column : str
+        A ``Result.frame`` column.
+    figure, unit : str
+        The thesis figure and the unit of its rows on this axis.
+    title, ylabel : str
+        Axes title and y label (with its unit).
+    scale : float, optional
+        Factor on the column (e.g. 1e-3 for kW).
+    pos : dict, optional
+        Label positions of the thesis rows (:func:`mark_rows`).
+    legend : dict, optional
+        Legend keywords.
+    zero : bool, optional
+        Draw the zero line.
+    lw : float, optional
+        Line width of the runs.
+    thesis_legend : bool, optional
+        Add the thesis-value entry to the legend.
+    extra : sequence of (x, y, dict), optional
+        Further curves, drawn after the runs with the given line keywords.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    ax : matplotlib.axes.Axes
+    drawn : list of str
+        The thesis rows drawn.
+    """
+    fig, ax = new_figure()
+    width = {} if lw is None else {"lw": lw}
+    for res, st in zip(runs.values(), styles):
+        ax.plot(res.frame.time_s, scale * res.frame[column], **width, **st)
+    for x, y, kw in extra:
+        ax.plot(x, y, **kw)
+    drawn = mark_rows(ax, tv, figure, unit, pos=pos)
+    if zero:
+        ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_title(title)
+    label_axes(ax, "time t (s)", ylabel)
+    if thesis_legend:
+        legend_with_thesis(ax, **(legend or {}))
+    else:
+        ax.legend(**(legend or {}))
+    return fig, ax, drawn
+
+
+def plot_soc(runs: dict, styles, tv, figure: str, ids: tuple, t_brake: float, title: str,
+             legend_loc: str, sign: str = ""):
+    """SOC of several runs (top) and its change since the brake (bottom), thesis values.
+
+    Parameters
+    ----------
+    runs : dict
+        Label to ``Result``.
+    styles : list of dict
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    figure : str
+        The thesis figure (``"3.6"``, ``"3.19"``).
+    ids : (str, str, str)
+        Row ids of the SOC at the start, at the end and of the change.
+    t_brake : float
+        Brake time: the start row is drawn as a point there.
+    title, legend_loc : str
+    sign : str, optional
+        Prefix of the change's label (``"+"``).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    tvi = tv.set_index("id")
+    start, end, change = ids
+    fig, axes = new_figure(2, 1)
+    for res, st in zip(runs.values(), styles):
+        f, m = res.frame, res.metrics
+        axes[0].plot(f.time_s, f.soc_pct, **st)
+        b = f[f.time_s >= m["t_brake_s"]]
+        axes[1].plot(b.time_s, b.soc_pct - m["soc_start_pct"], **st)
+    drawn = mark_rows(axes[0], tv, figure, "%", at={start: t_brake}, pos={end: (0.01, "below")})
+    row = tvi.loc[change]
+    annotate_thesis(axes[1], row.value, "level",
+                    f"thesis: {sign}{row.value:g} points ({tvi.loc[start, 'value']:g} → "
+                    f"{tvi.loc[end, 'value']:g} %)", pos=(0.01, "below"))
+    if sign:
+        axes[1].axhline(0.0, color="0.5", lw=0.8)
+    axes[0].set_title(title)
+    label_axes(axes[0], "time t (s)", "SOC (%)")
+    label_axes(axes[1], "time t (s)", "SOC − SOC at brake (points)")
+    legend_with_thesis(axes[0], fontsize=7.5, loc=legend_loc)
+    return fig, drawn + [change]
+
+
+GUARD_OFF = dict(color=COLOURS[4], ls="--", label="guard off (the machine plugs at low speed)")
+"""Line style of the regenerative runs with ``foc.omega_e_guard = "off"``."""
+
+
+def plot_regen_speed(R0, RS, RG, tv, w_m_guard: float, t_split: float = 4.8):
+    """Fig. 3.13: shaft speed and command, hard and service braking, and guard off.
+
+    Parameters
+    ----------
+    R0, RS, RG : hbrake.scenarios.Result
+        Default, service-braking and guard-off regenerative runs.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    w_m_guard : float
+        Shaft speed (rad/s) below which the omega_e >= 0 bound is tighter than T_m.
+    t_split : float, optional
+        The guard-off run is drawn from this time (before it, it is the default run).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    fig, ax = new_figure()
+    for res, st, cst in ((R0, series("R", label="rotor, hard braking (default, guard on)"),
+                          series("C", label="command, hard braking")),
+                         (RS, dict(color=COLOURS[5], label="rotor, service braking 40 rad/s²"),
+                          dict(color=COLOURS[5], ls=":", lw=1.2, label="command, service braking"))):
+        f = res.frame
+        ax.plot(f.time_s, f.omega_m_rad_s, **st)
+        ax.plot(f.time_s, f.omega_cmd_rad_s, **cst)
+    split = RG.frame[RG.frame.time_s >= t_split]
+    ax.plot(split.time_s, split.omega_m_rad_s, **{**GUARD_OFF, "label": "rotor, hard braking, guard off"})
+    ax.axhline(w_m_guard, color="0.5", lw=0.8, ls="-.")
+    ax.annotate(f"below {w_m_guard:.1f} rad/s: $|T_e|$ bounded by $\\omega_e \\geq 0$",
+                xy=(0.01, w_m_guard), xycoords=("axes fraction", "data"), xytext=(0, 2),
+                textcoords="offset points", ha="left", va="bottom", fontsize=7.5)
+    drawn = mark_rows(ax, tv, "3.13", "rad/s", t_brake=R0.metrics["t_brake_s"])
+    ax.set_title("Fig. 3.13: machine speed with regenerative braking (main motor)")
+    label_axes(ax, "time t (s)", "mechanical speed $\\omega_m$ (rad/s)")
+    legend_with_thesis(ax, fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    return fig, drawn
+
+
+def plot_regen_rmf(R0, RG, ctx):
+    """Fig. 3.14: RMF and rotor speed (top) and slip frequency (bottom), guard on and off.
+
+    Parameters
+    ----------
+    R0, RG : hbrake.scenarios.Result
+        Default and guard-off regenerative runs.
+    ctx : types.SimpleNamespace
+        From :func:`hbrake.study_braking.regen_study` (``brk``, ``t0``, ``w_sl_model``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    f, fg, brk, t0 = R0.frame, RG.frame, ctx.brk, ctx.t0
+    fs = fg[fg.time_s >= t0 - 0.25]            # guard off: from shortly before it departs
+    fig, axes = new_figure(2, 1)
+    axes[0].plot(f.time_s, f.omega_r_elec_rad_s, **series("R", label="rotor speed $\\omega_r$ (default)"))
+    axes[0].plot(f.time_s, f.omega_e_main_rad_s, color=COLOURS[0], ls="--",
+                 label="RMF speed $\\omega_e$ (default, guard on)")
+    axes[0].plot(fs.time_s, fs.omega_r_elec_rad_s, color=COLOURS[4], lw=1.0,
+                 label="rotor speed $\\omega_r$, guard off")
+    axes[0].plot(fs.time_s, fs.omega_e_main_rad_s, color=COLOURS[4], ls="--",
+                 label="RMF speed $\\omega_e$, guard off")
+    axes[0].axhline(0.0, color="0.5", lw=0.8)
+    axes[1].plot(f.time_s, f.omega_e_main_rad_s - f.omega_r_elec_rad_s,
+                 **series("R", label="simulated (default, guard on)"))
+    axes[1].plot(fs.time_s, fs.omega_e_main_rad_s - fs.omega_r_elec_rad_s, color=COLOURS[4],
+                 ls="--", label="simulated, guard off")
+    axes[1].plot(brk.time_s, ctx.w_sl_model, color="k", ls=":", lw=1.4,
+                 label="$R_r L_m i_{qs} / (L_r \\lambda_{dr})$ with $\\lambda_{dr} = L_m i_{ds}$ (default)")
+    axes[1].plot(brk.time_s, -brk.omega_r_elec_rad_s, color="0.5", lw=0.9, label="$-\\omega_r$ (default)")
+    for ax in axes:
+        ax.axvline(t0, color="0.4", lw=0.8, ls="-.")
+    axes[0].annotate("guard on: $\\omega_e = 0$ (DC braking)\nguard off: $\\omega_e < 0$ (plugging)",
+                     xy=(t0, 0.97), xycoords=("data", "axes fraction"), xytext=(4, 0),
+                     textcoords="offset points", ha="left", va="top", fontsize=8)
+    axes[0].set_title("Fig. 3.14: RMF speed and rotor speed (electrical) with regenerative braking")
+    label_axes(axes[0], "time t (s)", "electrical speed (rad/s)")
+    label_axes(axes[1], "time t (s)", "slip frequency $\\omega_e - \\omega_r$ (rad/s)")
+    axes[0].legend(fontsize=7.5, loc="upper left")
+    axes[1].legend(fontsize=7, loc="lower left")
+    axes[1].set_ylim(-320, 110)
+    return fig
+
+
+def plot_regen_torque(R0, RS, RG, tv, ctx, t_split: float = 4.8):
+    """Fig. 3.15: torque of the regenerative runs and the speed controller's limits.
+
+    Parameters
+    ----------
+    R0, RS, RG : hbrake.scenarios.Result
+        Default, service-braking and guard-off regenerative runs.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    ctx : types.SimpleNamespace
+        From :func:`hbrake.study_braking.regen_study` (``brk``, ``T_tab``, ``T_reg``).
+    t_split : float, optional
+        The guard-off run is drawn from this time.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    fig, ax = new_figure()
+    ax.plot(RS.frame.time_s, RS.frame.T_e_main_Nm, color=COLOURS[5], label="service braking 40 rad/s²")
+    split = RG.frame[RG.frame.time_s >= t_split]
+    ax.plot(split.time_s, split.T_e_main_Nm, lw=1.2, **{**GUARD_OFF, "label": "hard braking, guard off"})
+    ax.plot(R0.frame.time_s, R0.frame.T_e_main_Nm, lw=2.0,
+            **series("R", label="hard braking (default, guard on)"))
+    ax.plot(ctx.brk.time_s, -ctx.T_tab, color="0.45", ls=":", lw=1.2,
+            label="$-\\min(T_m, P_m/\\omega_m)$, Table I")
+    ax.plot(ctx.brk.time_s, -ctx.T_reg, color="k", ls="-.", lw=0.8,
+            label="$-\\frac{3}{2}\\frac{P}{2}\\lambda_{dr}^2\\omega_r/R_r$ ($\\omega_e \\geq 0$ bound)")
+    drawn = mark_rows(ax, tv, "3.15", "N m", pos={"regen_torque_peak": (0.01, "above")})
+    ax.set_ylim(-440, 440)
+    ax.set_title("Fig. 3.15: machine torque with regenerative braking")
+    label_axes(ax, "time t (s)", "torque $T_e$ (N·m)")
+    legend_with_thesis(ax, fontsize=7.5, loc="upper right")
+    return fig, drawn
+
+
+def regen_styles() -> list[dict]:
+    """Line styles of the regenerative runs: default, thesis coupling, service braking."""
+    return [series("R", label="power coupling (default)"),
+            dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+            dict(color=COLOURS[5], label="service braking 40 rad/s²")]
