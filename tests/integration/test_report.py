@@ -1,0 +1,199 @@
+"""The reproduction report (hbrake.report) and the model facts its attributions rest on."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from hbrake import report
+from hbrake.machine import thesis_table_iii
+from hbrake.thesis import VERDICTS
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return report.variant_runs()
+
+
+@pytest.fixture(scope="module")
+def fa_pair():
+    return report.free_acceleration_pair()
+
+
+@pytest.fixture(scope="module")
+def cmp(runs, fa_pair):
+    return report.comparisons(runs, fa_pair[0])
+
+
+@pytest.fixture(scope="module")
+def off(runs):
+    return report.guard_off_runs(runs)
+
+
+@pytest.fixture(scope="module")
+def extra(off):
+    return report.extra_runs(off)
+
+
+@pytest.fixture(scope="module")
+def att(runs, extra, cmp, fa_pair):
+    return report.attribution_values(runs, extra, cmp, fa_pair[1])
+
+
+def rel_off(x, th):
+    return abs(x / th - 1.0)
+
+
+# --- machinery --------------------------------------------------------------------------------
+
+
+def test_variants_use_their_coupling(runs, cmp):
+    for s, r in runs["thesis"].items():
+        ((k, v),) = report.THESIS_COUPLING[s].items()
+        assert r.parameters[k] == v and runs["default"][s].parameters[k] == "power"
+    for rs in runs.values():
+        for r in rs.values():
+            assert r.metrics["ledger_residual"] < 1e-6
+    assert list(cmp["default"].id) == list(cmp["thesis"].id)
+
+
+def test_extra_runs_change_only_their_input(extra, runs):
+    for label, (s, ov) in report.EXTRA.items():
+        p, base = extra[label].parameters, runs["default"][s].parameters
+        for k, v in ov.items():
+            assert p[k] == v != base[k]
+        assert {k: v for k, v in p.items() if k not in ov} == {k: v for k, v in base.items() if k not in ov}
+        assert extra[label].metrics["ledger_residual"] < 1e-6
+
+
+def test_sig():
+    assert report.sig(math.nan) == "—" and report.sig(None) == "—" and report.sig(0.0) == "0"
+    assert report.sig(3.14159) == "3.142"
+    assert report.sig(-531.27) == "-531.3"
+    assert report.sig(1234567.0) == "1.235e+06"
+    assert report.sig(0.0001234) == "1.234e-04"
+    assert report.sig(0.1) == "0.1"
+
+
+def test_distance_and_closer():
+    assert report.distance(2.0, 2.0) == 0.0
+    assert report.distance(2.0, 4.0) == pytest.approx(math.log(2.0))
+    assert report.distance(2.0, 1.0) == pytest.approx(math.log(2.0))
+    assert report.distance(2.0, -1.0) == math.inf
+    assert report.distance(0.0, -0.3) == 0.3
+    row = {"figure": "x", "quantity": "q", "unit": "s", "tolerance": 0.1}
+    d = pd.DataFrame(
+        [
+            {**row, "id": "a", "thesis": 1.0, "ours": 2.0, "verdict": "not reproduced"},
+            {**row, "id": "b", "thesis": 1.0, "ours": 1.0, "verdict": "reproduced"},
+            {**row, "id": "c", "thesis": 1.0, "ours": 1.0, "verdict": "not compared"},
+        ]
+    )
+    t = d.copy()
+    t.loc[0, ["ours", "verdict"]] = [1.05, "reproduced"]
+    t.loc[1, "ours"] = 1.0005  # within CLOSER_EPS: the same
+    c = report.closer_table({"default": d, "thesis": t})
+    assert list(c.index) == ["a", "b"]
+    assert list(c.closer) == ["thesis", "same"] and list(c["better verdict"]) == ["thesis", "same"]
+
+
+def test_counts(cmp):
+    n = report.verdict_counts(cmp["default"], "default")
+    assert sum(n[f"n_default_{v.replace(' ', '_')}"] for v in VERDICTS) == len(cmp["default"])
+    assert n["n_default_compared"] == len(cmp["default"]) - n["n_default_not_compared"]
+    table = report.verdict_table(cmp)
+    assert list(table.index) == list(VERDICTS) and table.sum().tolist() == [len(cmp["default"])] * 2
+
+
+def test_every_difference_has_a_cause(runs, cmp):
+    cause = report.causes(runs)
+    need = report.rows_needing_a_cause(cmp)
+    assert need <= set(cause) and set(cause) - need == {"hyb_v_batt_max"}
+    assert {c for c, _ in cause.values()} <= set(report.CAUSE_KINDS)
+    counts = report.causes_counts(report.causes_table(cause, cmp))
+    assert counts["n_causes"] == len(cause) == sum(v for k, v in counts.items() if k != "n_causes")
+
+
+def test_negative_slip_with_the_bound_off(off):
+    assert 0.0 < report.negative_slip_pct(off["regen"]) < 100.0
+
+
+# --- the attributions (formerly the asserts of the page) --------------------------------------
+
+
+def test_attributions(runs, cmp, extra, att, fa_pair):
+    fa, fa_rated = fa_pair
+    D = {s: r.metrics for s, r in runs["default"].items()}
+    T = {s: r.metrics for s, r in runs["thesis"].items()}
+    x = {k: extra[v].metrics for k, v in report.SHORT_EXTRA.items()}
+    vr, J15, ld, ro, rs10, rd, r120 = (x[k] for k in ("vr", "J15", "ld", "ro", "rs10", "rd", "r120"))
+    ho, hd, h120, hR = (x[k] for k in ("ho", "hd", "h120", "hR"))
+    tol = cmp["default"].set_index("id").tolerance
+    vd, vt = cmp["default"].set_index("id").verdict, cmp["thesis"].set_index("id").verdict
+    T_max = att["T_max"]
+    p3 = thesis_table_iii()
+    # free acceleration: the rated phase peak alone does not close the gap
+    assert fa_rated["t_rated_speed_s"] > fa["t_rated_speed_s"]
+    assert rel_off(fa_rated["t_rated_speed_s"], 0.5) > tol["fa_t_rated_speed"]
+    # plug: v_qs = V_batt over-fluxes; a larger J slows the stop; 0.34 s lies between
+    assert rel_off(vr["t_stop_s"], 0.34) < rel_off(D["plug"]["t_stop_s"], 0.34)
+    assert rel_off(vr["i_batt_peak_discharge_a"], 200) < rel_off(D["plug"]["i_batt_peak_discharge_a"], 200)
+    assert D["plug"]["t_stop_s"] < 0.34 < min(vr["t_stop_s"], J15["t_stop_s"])
+    assert rel_off(ld["slip_initial"], 0.02) < 0.05 < rel_off(D["plug"]["slip_initial"], 0.02)
+    assert (
+        rel_off(vr["torque_peak_braking_nm"], -500)
+        > tol["plug_torque_peak"]
+        >= rel_off(D["plug"]["torque_peak_braking_nm"], -500)
+    )
+    assert att["ocv_aux_end"] > 225.0 and att["ocv_aux_start"] > 225.0
+    assert rel_off(T["plug"]["v_batt_min_braking_v"], 200) < rel_off(D["plug"]["v_batt_min_braking_v"], 200)
+    assert rel_off(T["plug"]["i_batt_peak_discharge_a"], 200) < rel_off(
+        D["plug"]["i_batt_peak_discharge_a"], 200
+    )
+    assert vt["plug_soc_change"] == "reproduced" != vd["plug_soc_change"]
+    assert rel_off(200.0 / p3.I_b, 16.0) > 1.0
+    # regen "more than 3 s": the bound makes it; not without it, not with the cut at 10 rad/s
+    assert D["regen"]["braking_duration_s"] > 3.0 > ro["braking_duration_s"]
+    assert rs10["braking_duration_s"] < 3.0 < rd["braking_duration_s"]
+    assert rel_off(D["regen"]["torque_peak_braking_nm"], -T_max) < 1e-3
+    assert abs(rd["torque_peak_braking_nm"]) < 0.95 * T_max
+    assert rd["energy_to_battery_j"] > 0.0 > D["regen"]["energy_to_battery_j"] > ro["energy_to_battery_j"]
+    assert 0.0 < rd["soc_end_pct"] - rd["soc_start_pct"] < 0.5 * 0.06
+    # hybrid stop: missed with the bound, met without it; braking from 120 rad/s meets both
+    assert rel_off(D["hybrid"]["t_stop_s"], 5.0) > tol["hyb_t_stop"]
+    assert rel_off(ho["t_stop_s"], 5.0) <= tol["hyb_t_stop"] and ro["braking_duration_s"] < 3.0
+    assert r120["braking_duration_s"] > 3.0
+    assert rel_off(h120["t_stop_s"], 5.0) <= tol["hyb_t_stop"]
+    assert rel_off(h120["braking_duration_s"], 2.0) <= tol["hyb_braking_duration"]
+    # hybrid torque: less external resistance, or braking below the corner speed, reaches -550
+    assert hR["torque_peak_braking_nm"] < -550.0 < D["hybrid"]["torque_peak_braking_nm"]
+    assert att["w_brake_120"] < att["w_corner"]
+    assert rel_off(h120["torque_peak_braking_nm"], -550) <= tol["hyb_torque_peak"]
+    # Fig. 4.4: within the band as a level, hardly above the voltage before the brake
+    assert rel_off(D["hybrid"]["v_batt_max_braking_v"], 518) <= tol["hyb_v_batt_max"]
+    assert 0.0 < att["v_rise"] < 0.1 * (518 - D["hybrid"]["v_batt_before_brake_v"])
+    assert rel_off(att["v_settled_60"], 518) < 0.005 and att["v_instant_60"] < D["hybrid"]["v_batt_max_v"]
+    assert att["w_disch"] > 1.5 * 30.0
+    # thesis coupling: -135 A is the main motor's i_qs; -60 A fits neither coupling
+    assert rel_off(T["regen"]["i_batt_peak_charge_a"], -135) < 0.10
+    assert rel_off(D["hybrid"]["i_batt_peak_charge_a"], -60) > tol["hyb_i_peak"]
+    assert tol["hyb_i_peak"] < rel_off(T["hybrid"]["i_batt_peak_charge_a"], -60)
+    assert T["hybrid"]["i_batt_peak_charge_a"] / T["regen"]["i_batt_peak_charge_a"] > 60 / 135
+    assert rel_off(T["hybrid"]["p_batt_peak_charge_w"], -5e4) < rel_off(
+        D["hybrid"]["p_batt_peak_charge_w"], -5e4
+    )
+    assert D["hybrid"]["soc_end_pct"] < D["hybrid"]["soc_start_pct"]
+    assert vd["hyb_soc_change"] != "reproduced" and vt["hyb_soc_change"] != "reproduced"
+    for s in ("regen", "hybrid"):
+        assert T[s]["energy_to_battery_j"] > T[s]["energy_kinetic_at_brake_j"]
+    # conclusion: hybrid loses energy on net even with the soft command, regeneration gains
+    assert (
+        hd["energy_to_battery_j"] < 0.0
+        and D["hybrid"]["energy_to_battery_j"] < 0.0 < rd["energy_to_battery_j"]
+    )
+    assert att["hd_E_aux_kj"] > att["hd_E_main_kj"] > 0.0
+
+
+def test_attribution_values_are_plain_floats(att):
+    assert all(type(v) is float for v in att.values())
+    assert att["in_vr"] == 0.816 and att["in_soft"] == 40.0 and att["in_w120"] == 120.0
