@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from hbrake._validate import ParameterError, number, positive
+from hbrake._validate import ParameterError, finite_result, number, positive
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,10 @@ class CurrentRegulatorGains:
         L_T = positive("L_T", L_T, "H")
         f_1 = positive("f_1", f_1, "Hz")
         s_1 = math.pi * f_1 / 5.0
-        return cls(K_r=2.0 * L_T * s_1, tau_r=2.0 / s_1, s_1=s_1)
+        K_r, tau_r = finite_result(f"L_T = {L_T!r}, f_1 = {f_1!r}", lambda: (2.0 * L_T * s_1, 2.0 / s_1))
+        if not (K_r > 0.0 and tau_r > 0.0):
+            raise ParameterError(f"L_T = {L_T!r}, f_1 = {f_1!r}: the gains underflow to 0")
+        return cls(K_r=K_r, tau_r=tau_r, s_1=s_1)
 
 
 @dataclass(frozen=True)
@@ -84,9 +87,10 @@ class SpeedController:
         bandwidth = positive("bandwidth", bandwidth, "rad/s")
         T_max = positive("T_max", T_max, "N m")
         P_max = positive("P_max", P_max, "W", allow_inf=True)
-        K_p, K_i = 2.0 * bandwidth * J, bandwidth ** 2 * J
-        if not (0.0 < K_p < math.inf and K_i < math.inf):
-            raise ParameterError(f"J = {J!r}, bandwidth = {bandwidth!r}: the gains overflow")
+        K_p, K_i = finite_result(f"J = {J!r}, bandwidth = {bandwidth!r}",
+                                 lambda: (2.0 * bandwidth * J, bandwidth * bandwidth * J))
+        if not K_p > 0.0:
+            raise ParameterError(f"J = {J!r}, bandwidth = {bandwidth!r}: the gains underflow to 0")
         return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
 
     def torque_limit(self, omega_m: float) -> float:

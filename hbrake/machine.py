@@ -319,7 +319,8 @@ class DqModel:
         A, B = self.state_matrix(omega_e, omega_r)
         what = f"v_qs = {v_qs!r}, v_ds = {v_ds!r}, omega_e = {omega_e!r}, omega_r = {omega_r!r}"
         try:
-            return finite_result(what, lambda: np.linalg.solve(A, -B @ np.array([v_qs, v_ds])))
+            with np.errstate(all="ignore"):  # an overflow shows as a non-finite result
+                return finite_result(what, lambda: np.linalg.solve(A, -B @ np.array([v_qs, v_ds])))
         except np.linalg.LinAlgError as exc:
             raise ParameterError(f"{what}: no steady state ({exc})") from None
 
