@@ -1,0 +1,116 @@
+"""The book's figure functions (hbrake.plotting), drawn with the Agg backend."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+from hbrake import plotting  # noqa: E402
+from hbrake import study_models as sm  # noqa: E402
+from hbrake.battery import thesis_cell, thesis_pack_aux, thesis_pack_main  # noqa: E402
+from hbrake.machine import thesis_table_ii, thesis_table_iii  # noqa: E402
+from hbrake.thesis import thesis_values  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close():
+    yield
+    plt.close("all")
+
+
+def _rows(figure="9.9"):
+    return pd.DataFrame([
+        {"id": "x_level", "figure": figure, "value": -500.0, "unit": "N m", "reading": "peak"},
+        {"id": "x_time", "figure": figure, "value": 0.34, "unit": "s", "reading": "crossing_time"},
+        {"id": "x_lb", "figure": figure, "value": 3.0, "unit": "s", "reading": "lower_bound"},
+        {"id": "x_change", "figure": figure, "value": -0.05, "unit": "%", "reading": "change"},
+        {"id": "x_other", "figure": figure, "value": 200.0, "unit": "A", "reading": "peak"},
+        {"id": "y", "figure": "1.1", "value": 1.0, "unit": "N m", "reading": "peak"},
+    ])
+
+
+def test_mark_rows_draws_only_the_rows_on_the_axis():
+    fig, ax = plotting.new_figure()
+    drawn = plotting.mark_rows(ax, _rows(), "9.9", "N m", t_brake=1.0, skip=())
+    # the level, the time and the lower bound (at t_brake + 3 s); not the change, not amperes,
+    # not another figure's row
+    assert drawn == ["x_level", "x_time", "x_lb"]
+    xs = sorted(line.get_xdata()[0] for line in ax.lines if line.get_xdata()[0] == line.get_xdata()[1])
+    assert xs == pytest.approx([0.34, 4.0])
+    texts = [t.get_text() for t in ax.texts]
+    assert "thesis: -500 N m" in texts and "thesis: stop > 3 s after the brake" in texts
+    # labelled on the axes, hidden from the legend
+    assert all(line.get_label().startswith("_") for line in ax.lines)
+
+
+def test_legend_with_thesis_adds_one_entry():
+    fig, ax = plotting.new_figure()
+    ax.plot([0, 1], [0, 1], label="a curve")
+    leg = plotting.legend_with_thesis(ax)
+    assert [t.get_text() for t in leg.get_texts()] == ["a curve", "thesis-stated value (labelled)"]
+
+
+def test_torque_slip_figure():
+    p3, p50 = thesis_table_iii(), thesis_table_ii()
+    _, curves, _ = sm.torque_slip_values({"aux": p3, "main": p50})
+    fig = plotting.plot_torque_slip(sm.SLIP_GRID, curves, {"main": p50, "aux": p3})
+    axes = fig.axes
+    assert [ax.get_title() for ax in axes] == [p50.name, p3.name]
+    for ax in axes:
+        labels = [line.get_label() for line in ax.lines if not line.get_label().startswith("_")]
+        assert labels == ["exact circuit", "dq model, steady state", "eq. 2.20 (no $X_m$)"]
+        dq = ax.lines[1]
+        assert dq.get_marker() == "o" and len(dq.get_xdata()) == len(sm.SLIP_GRID[::25])
+        assert ax.get_xlabel() == "slip s (–)"
+
+
+def test_free_acceleration_figure_marks_the_thesis_values():
+    p3 = thesis_table_iii()
+    tvi = thesis_values().set_index("id")
+    t = np.linspace(0.0, 0.8, 50)
+    fa = sm.FreeAcceleration(t, {"thesis": 220.0, "rated": p3.V_phase_peak},
+                             {"thesis": (t * 400, t * 0), "rated": (t * 300, t * 0)}, {}, [])
+    fig = plotting.plot_free_acceleration(fa, p3, tvi)
+    left, right = fig.axes
+    labels = [line.get_label() for line in left.lines]
+    assert "thesis Fig. 2.16: 377 rad/s" in labels and "thesis Fig. 2.16: 0.5 s" in labels
+    assert sum(1 for lab in labels if lab.startswith("$v_{qs}$")) == 2
+    # two cases x (dynamic, steady state) and the thesis's point of Fig. 2.17
+    assert len(right.lines) == 5
+    assert right.lines[-1].get_label().startswith("thesis Fig. 2.17:")
+    assert right.lines[-1].get_marker() == "o"
+
+
+def test_discharge_figures():
+    cell = thesis_cell()
+    fig = plotting.plot_cell_discharge(cell, (0.5, 1.0, 2.0))
+    ax = fig.axes[0]
+    assert [line.get_label() for line in ax.lines][:3] == ["0.5C (1.15 A)", "1C (2.30 A)", "2C (4.60 A)"]
+    assert ax.lines[3].get_ydata()[0] == pytest.approx(cell.V_nom)
+    fig, worst = plotting.plot_pack_discharge(cell, (thesis_pack_main(), thesis_pack_aux()))
+    assert len(fig.axes[0].lines) == 3 and worst < 1e-3
+
+
+def test_plot_runs_and_soc_with_fake_results():
+    t = np.linspace(0.0, 1.0, 11)
+    frame = pd.DataFrame({"time_s": t, "T_e_aux_Nm": -100 * t, "soc_pct": 99.0 - 0.01 * t})
+
+    class Res:
+        metrics = {"t_brake_s": 0.1, "soc_start_pct": 99.0, "t_stop_s": 0.9}
+
+    Res.frame = frame
+    tv = thesis_values()
+    runs = {"a": Res(), "b": Res()}
+    styles = [dict(label="a"), dict(label="b")]
+    fig, ax, drawn = plotting.plot_runs(runs, styles, tv, "T_e_aux_Nm", "3.3", "N m", "title",
+                                        "torque (N m)", zero=True)
+    assert drawn == ["plug_torque_peak"] and len(ax.get_legend().get_texts()) == 3
+    fig, drawn = plotting.plot_soc(runs, styles, tv, "3.6",
+                                   ("plug_soc_start", "plug_soc_end", "plug_soc_change"), 0.1,
+                                   "Fig. 3.6", "lower right")
+    assert drawn[-1] == "plug_soc_change" and "plug_soc_start" in drawn
+    assert any("thesis:" in t.get_text() and "points" in t.get_text() for t in fig.axes[1].texts)
