@@ -16,11 +16,12 @@ import sympy as sp
 
 P, Lm, Lr, Ls, Rr = sp.symbols("P L_m L_r L_s R_r", positive=True)
 iqs, ids, iqr, idr, lqr, Te, wr, we = sp.symbols(
-    "i_qs i_ds i_qr i_dr lambda_qr T_e omega_r omega_e", real=True)
+    "i_qs i_ds i_qr i_dr lambda_qr T_e omega_r omega_e", real=True
+)
 ldr = sp.symbols("lambda_dr", positive=True)
 # regulator symbols (Laplace domain)
 s, Kr, taur, LTs = sp.symbols("s K_r tau_r L_T", positive=True)
-I, Istar, E, Id, Idstar, Ed = sp.symbols("i_qs i_qs^* e_qT i_ds i_ds^* e_dT", real=True)
+Iq, Istar, E, Id, Idstar, Ed = sp.symbols("i_qs i_qs^* e_qT i_ds i_ds^* e_dT", real=True)
 Lr_ = sp.symbols("L_r", positive=True)
 
 
@@ -36,47 +37,52 @@ def field_orientation(p50) -> None:
     """
     from hbrake.control import i_ds_command, i_qs_command, regenerative_torque_limit
 
-    rot = sp.solve([sp.Eq(lqr, Lr * iqr + Lm * iqs), sp.Eq(ldr, Lr * idr + Lm * ids)],
-                   [iqr, idr], dict=True)[0]
-    assert sp.simplify(rot[iqr] - (lqr - Lm * iqs) / Lr) == 0            # A4.10
-    assert sp.simplify(rot[idr] - (ldr - Lm * ids) / Lr) == 0            # A4.11
+    rot = sp.solve([sp.Eq(lqr, Lr * iqr + Lm * iqs), sp.Eq(ldr, Lr * idr + Lm * ids)], [iqr, idr], dict=True)[
+        0
+    ]
+    assert sp.simplify(rot[iqr] - (lqr - Lm * iqs) / Lr) == 0  # A4.10
+    assert sp.simplify(rot[idr] - (ldr - Lm * ids) / Lr) == 0  # A4.11
     k = sp.Rational(3, 2) * P / 2
-    Te_flux = sp.simplify((k * Lm * (iqs * idr - ids * iqr)).subs(rot))   # eq. 2.32
+    Te_flux = sp.simplify((k * Lm * (iqs * idr - ids * iqr)).subs(rot))  # eq. 2.32
     assert sp.simplify(Te_flux - k * Lm / Lr * (ldr * iqs - lqr * ids)) == 0
-    Te_foc = Te_flux.subs(lqr, 0)                                         # eq. 3.3
+    Te_foc = Te_flux.subs(lqr, 0)  # eq. 3.3
     assert sp.simplify(Te_foc - k * Lm / Lr * ldr * iqs) == 0
     iqs_cmd = sp.solve(sp.Eq(Te, Te_foc), iqs)[0]
-    assert sp.simplify(iqs_cmd - sp.Rational(4, 3) / P * Lr / Lm * Te / ldr) == 0   # eq. 3.7
+    assert sp.simplify(iqs_cmd - sp.Rational(4, 3) / P * Lr / Lm * Te / ldr) == 0  # eq. 3.7
     # rotor voltage equations 2.28-2.29 (v_r = 0), lambda_qr = 0, p lambda = 0
     rq = Rr * iqr + (we - wr) * ldr
     rd = Rr * idr
-    assert sp.solve(rd, idr) == [0]                                       # eq. 3.4 follows
+    assert sp.solve(rd, idr) == [0]  # eq. 3.4 follows
     ids_cmd = sp.solve(sp.Eq(ldr, (Lr * idr + Lm * ids).subs(idr, 0)), ids)[0]
-    assert sp.simplify(ids_cmd - ldr / Lm) == 0                           # eq. 3.8
+    assert sp.simplify(ids_cmd - ldr / Lm) == 0  # eq. 3.8
     iqr_foc = rot[iqr].subs(lqr, 0)
     w_slip = sp.solve(rq.subs(iqr, iqr_foc), we)[0] - wr
-    assert sp.simplify(w_slip - Rr * Lm / Lr * iqs / ldr) == 0           # slip frequency
+    assert sp.simplify(w_slip - Rr * Lm / Lr * iqs / ldr) == 0  # slip frequency
     iqs_edge = sp.solve(sp.Eq(w_slip, -wr), iqs)[0]
     T_edge = sp.simplify(Te_foc.subs(iqs, iqs_edge))
-    assert sp.simplify(T_edge + k * ldr ** 2 * wr / Rr) == 0             # no-plugging bound
+    assert sp.simplify(T_edge + k * ldr**2 * wr / Rr) == 0  # no-plugging bound
     w_slip_T = sp.simplify(w_slip.subs(iqs, iqs_cmd))
-    assert sp.simplify(w_slip_T - 4 * Rr * Te / (3 * P * ldr ** 2)) == 0
+    assert sp.simplify(w_slip_T - 4 * Rr * Te / (3 * P * ldr**2)) == 0
     wrp = sp.Symbol("omega_r", positive=True)
-    T_bound = k * ldr ** 2 * wrp / Rr
+    T_bound = k * ldr**2 * wrp / Rr
     sol = sp.solve_univariate_inequality((wr + w_slip_T).subs(wr, wrp) >= 0, Te, relational=True)
     assert sp.simplify(sol.lhs + T_bound) == 0 and sol.rhs == Te and isinstance(sol, sp.LessThan)
     assert sp.simplify(sp.nsimplify(regenerative_torque_limit(ldr, wrp, P, Rr)) - T_bound) == 0
     f_bound = sp.lambdify((ldr, wrp, P, Rr), T_bound)
     for lam, w_r in ((0.954, 60.4), (0.7, 5.0), (1.1, 300.0)):
-        assert math.isclose(regenerative_torque_limit(lam, w_r, 4, 0.228),
-                            f_bound(lam, w_r, 4, 0.228), rel_tol=1e-14)
+        assert math.isclose(
+            regenerative_torque_limit(lam, w_r, 4, 0.228), f_bound(lam, w_r, 4, 0.228), rel_tol=1e-14
+        )
     assert regenerative_torque_limit(0.954, -3.0, 4, 0.228) == 0.0
     # rotor copper loss under FOC = T_e (omega_e - omega_r) / (P/2)
-    assert sp.simplify(sp.Rational(3, 2) * Rr * iqr_foc ** 2 - Te_foc * w_slip / (P / 2)) == 0
+    assert sp.simplify(sp.Rational(3, 2) * Rr * iqr_foc**2 - Te_foc * w_slip / (P / 2)) == 0
     f37 = sp.lambdify((Te, ldr, P, Lr, Lm), iqs_cmd)
     for T_star, lam in ((-400.0, 0.95), (123.4, 0.7)):
-        assert math.isclose(i_qs_command(T_star, lam, p50.P, p50.L_r, p50.L_m),
-                            f37(T_star, lam, p50.P, p50.L_r, p50.L_m), rel_tol=1e-13)
+        assert math.isclose(
+            i_qs_command(T_star, lam, p50.P, p50.L_r, p50.L_m),
+            f37(T_star, lam, p50.P, p50.L_r, p50.L_m),
+            rel_tol=1e-13,
+        )
     assert math.isclose(i_ds_command(0.95, p50.L_m), 0.95 / p50.L_m, rel_tol=1e-15)
 
 
@@ -97,25 +103,39 @@ def transient_inductance_table(machines: dict):
         Glue values ``LT_<key>_mH``, ``LTa_<key>_mH``, ``LT_<key>_err_pct``, ``Lr_over_LT_<key>``.
     """
     lls, llr = sp.symbols("l_ls l_lr", positive=True)
-    LT = (Ls * Lr - Lm ** 2) / Lr                                         # A4.18
-    LT_a422 = ((Lm + lls) * (Lm + llr) - Lm ** 2) / (Lm + llr)
-    assert sp.simplify(LT.subs({Ls: Lm + lls, Lr: Lm + llr}) - LT_a422) == 0     # A4.22
-    err = sp.simplify((lls + llr) - LT_a422)                                     # A4.23 - exact
-    assert sp.simplify(err - llr ** 2 / (Lm + llr)) == 0
+    LT = (Ls * Lr - Lm**2) / Lr  # A4.18
+    LT_a422 = ((Lm + lls) * (Lm + llr) - Lm**2) / (Lm + llr)
+    assert sp.simplify(LT.subs({Ls: Lm + lls, Lr: Lm + llr}) - LT_a422) == 0  # A4.22
+    err = sp.simplify((lls + llr) - LT_a422)  # A4.23 - exact
+    assert sp.simplify(err - llr**2 / (Lm + llr)) == 0
     rows, values = [], {}
     for key, p in machines.items():
-        assert math.isclose(p.L_T, (p.L_s * p.L_r - p.L_m ** 2) / p.L_r, rel_tol=1e-14)
-        assert math.isclose(p.L_T_approx - p.L_T, p.L_lr ** 2 / p.L_r, rel_tol=1e-9)
+        assert math.isclose(p.L_T, (p.L_s * p.L_r - p.L_m**2) / p.L_r, rel_tol=1e-14)
+        assert math.isclose(p.L_T_approx - p.L_T, p.L_lr**2 / p.L_r, rel_tol=1e-9)
         rel = p.L_T_approx / p.L_T - 1.0
-        values.update({f"LT_{key}_mH": 1e3 * p.L_T, f"LTa_{key}_mH": 1e3 * p.L_T_approx,
-                       f"LT_{key}_err_pct": 100.0 * rel, f"Lr_over_LT_{key}": p.L_r / p.L_T})
-        rows.append((p.name, f"{1e3 * p.L_T:.4f}", f"{1e3 * p.L_T_approx:.4f}",
-                     f"{100 * rel:+.2f}", f"{1e3 * p.L_r:.3f}", f"{p.L_r / p.L_T:.2f}"))
+        values.update(
+            {
+                f"LT_{key}_mH": 1e3 * p.L_T,
+                f"LTa_{key}_mH": 1e3 * p.L_T_approx,
+                f"LT_{key}_err_pct": 100.0 * rel,
+                f"Lr_over_LT_{key}": p.L_r / p.L_T,
+            }
+        )
+        rows.append(
+            (
+                p.name,
+                f"{1e3 * p.L_T:.4f}",
+                f"{1e3 * p.L_T_approx:.4f}",
+                f"{100 * rel:+.2f}",
+                f"{1e3 * p.L_r:.3f}",
+                f"{p.L_r / p.L_T:.2f}",
+            )
+        )
     return rows, values
 
 
 PI = Kr * (1 + 1 / (taur * s))
-CHAR = s ** 2 + Kr / LTs * s + Kr / (LTs * taur)
+CHAR = s**2 + Kr / LTs * s + Kr / (LTs * taur)
 """The characteristic polynomial of the derived eq. 3.14."""
 
 
@@ -133,39 +153,38 @@ def current_regulator() -> dict:
     """
     from hbrake.control import CurrentRegulatorGains, regulator_voltages
 
-    plant_q = we * LTs * Id + LTs * s * I + E                      # A4.19, Laplace
-    ctrl_q = PI * (Istar - I) + we * LTs * Id                      # eq. 3.9, derived
-    ctrl_q_printed = PI * (Istar - I) - Id * Lr_ * we              # eq. 3.9, printed
-    ctrl_q_312 = PI * (Istar - I) - Id * LTs * we                  # right side of eq. 3.12
-    I_cl = sp.solve(sp.Eq(plant_q, ctrl_q), I)[0]
+    plant_q = we * LTs * Id + LTs * s * Iq + E  # A4.19, Laplace
+    ctrl_q = PI * (Istar - Iq) + we * LTs * Id  # eq. 3.9, derived
+    ctrl_q_printed = PI * (Istar - Iq) - Id * Lr_ * we  # eq. 3.9, printed
+    ctrl_q_312 = PI * (Istar - Iq) - Id * LTs * we  # right side of eq. 3.12
+    I_cl = sp.solve(sp.Eq(plant_q, ctrl_q), Iq)[0]
     eq314_ref = Kr * (taur * s + 1) * Istar / (LTs * taur * CHAR)
     eq314_dist = E * taur * s / (LTs * taur * CHAR)
-    assert sp.simplify(I_cl - (eq314_ref - eq314_dist)) == 0          # derived eq. 3.14
-    assert sp.simplify(I_cl - (eq314_ref + eq314_dist)) != 0          # printed sign of e_qT
-    assert sp.simplify(sp.diff(I_cl, Id)) == 0                        # no i_ds in the q loop
+    assert sp.simplify(I_cl - (eq314_ref - eq314_dist)) == 0  # derived eq. 3.14
+    assert sp.simplify(I_cl - (eq314_ref + eq314_dist)) != 0  # printed sign of e_qT
+    assert sp.simplify(sp.diff(I_cl, Id)) == 0  # no i_ds in the q loop
     den = sp.Poly(sp.fraction(sp.together(I_cl))[1], s).monic()
     assert den == sp.Poly(CHAR, s)
-    assert sp.limit(I_cl.subs(Istar, 1), s, 0) == 1                   # zero steady-state error
+    assert sp.limit(I_cl.subs(Istar, 1), s, 0) == 1  # zero steady-state error
     res_printed = sp.simplify(ctrl_q - ctrl_q_printed)
     res_312 = sp.simplify(ctrl_q - ctrl_q_312)
     assert sp.simplify(res_printed - we * (LTs + Lr_) * Id) == 0 and res_printed != 0
     assert sp.simplify(res_312 - 2 * we * LTs * Id) == 0 and res_312 != 0
-    plant_d = -we * LTs * I + LTs * s * Id + Ed
-    ctrl_d = PI * (Idstar - Id) - we * LTs * I
-    ctrl_d_printed = PI * (Idstar - Id) - I * Lr_ * we
+    plant_d = -we * LTs * Iq + LTs * s * Id + Ed
+    ctrl_d = PI * (Idstar - Id) - we * LTs * Iq
+    ctrl_d_printed = PI * (Idstar - Id) - Iq * Lr_ * we
     Id_cl = sp.solve(sp.Eq(plant_d, ctrl_d), Id)[0]
-    assert sp.simplify(sp.diff(Id_cl, I)) == 0
+    assert sp.simplify(sp.diff(Id_cl, Iq)) == 0
     res_d = sp.simplify(ctrl_d - ctrl_d_printed)
-    assert sp.simplify(res_d - we * (Lr_ - LTs) * I) == 0 and res_d != 0
-    assert sp.simplify(s ** 2 + Kr / Lr_ * s + Kr / (Lr_ * taur) - CHAR) != 0   # printed 3.15
+    assert sp.simplify(res_d - we * (Lr_ - LTs) * Iq) == 0 and res_d != 0
+    assert sp.simplify(s**2 + Kr / Lr_ * s + Kr / (Lr_ * taur) - CHAR) != 0  # printed 3.15
     eq_, ed_, xq, xd = sp.symbols("e_q e_d x_q x_d", real=True)
     g_sym = CurrentRegulatorGains(K_r=Kr, tau_r=taur, s_1=sp.Symbol("s_1"))
-    vq_pkg, vd_pkg = regulator_voltages(g_sym, LTs, eq_, ed_, xq, xd, I, Id, we)
+    vq_pkg, vd_pkg = regulator_voltages(g_sym, LTs, eq_, ed_, xq, xd, Iq, Id, we)
     assert sp.simplify(vq_pkg - (Kr * eq_ + Kr / taur * xq + we * LTs * Id)) == 0
-    assert sp.simplify(vd_pkg - (Kr * ed_ + Kr / taur * xd - we * LTs * I)) == 0
+    assert sp.simplify(vd_pkg - (Kr * ed_ + Kr / taur * xd - we * LTs * Iq)) == 0
     num = sp.collect(sp.expand(sp.simplify(I_cl * LTs * taur * CHAR)), [Istar, E])
-    return {"num": num, "den": den.as_expr(), "res_printed": res_printed, "res_312": res_312,
-            "res_d": res_d}
+    return {"num": num, "den": den.as_expr(), "res_printed": res_printed, "res_312": res_312, "res_d": res_d}
 
 
 def residues(p, omega_e, i_qs, i_ds) -> tuple[float, float]:
@@ -179,7 +198,7 @@ def residues(p, omega_e, i_qs, i_ds) -> tuple[float, float]:
     """
     r = current_regulator()
     f_q = sp.lambdify((we, Id), r["res_printed"].subs({LTs: p.L_T, Lr_: p.L_r}))
-    f_d = sp.lambdify((we, I), r["res_d"].subs({LTs: p.L_T, Lr_: p.L_r}))
+    f_d = sp.lambdify((we, Iq), r["res_d"].subs({LTs: p.L_T, Lr_: p.L_r}))
     return float(np.max(np.abs(f_q(omega_e, i_ds)))), float(np.max(np.abs(f_d(omega_e, i_qs))))
 
 
@@ -200,22 +219,24 @@ def pole_placement(p, f_1: float) -> dict:
     s1, s2, f1 = sp.symbols("s_1 s_2 f_1", positive=True)
     target = sp.Poly(sp.expand((s + s1) * (s + s2)), s)
     ours_poly = sp.Poly(CHAR, s)
-    gains = sp.solve([sp.Eq(a, b) for a, b in zip(ours_poly.all_coeffs()[1:],
-                                                  target.all_coeffs()[1:], strict=True)],
-                     [Kr, taur], dict=True)
+    gains = sp.solve(
+        [sp.Eq(a, b) for a, b in zip(ours_poly.all_coeffs()[1:], target.all_coeffs()[1:], strict=True)],
+        [Kr, taur],
+        dict=True,
+    )
     assert len(gains) == 1
     gains = gains[0]
-    assert sp.simplify(gains[Kr] - LTs * (s1 + s2)) == 0                 # eq. 3.18 (L_T)
-    assert sp.simplify(gains[taur] - (1 / s1 + 1 / s2)) == 0             # eq. 3.19
-    assert sp.simplify(gains[Kr] - Lr_ * (s1 + s2)) != 0                 # printed 3.18 (L_r)
+    assert sp.simplify(gains[Kr] - LTs * (s1 + s2)) == 0  # eq. 3.18 (L_T)
+    assert sp.simplify(gains[taur] - (1 / s1 + 1 / s2)) == 0  # eq. 3.19
+    assert sp.simplify(gains[Kr] - Lr_ * (s1 + s2)) != 0  # printed 3.18 (L_r)
     assert sp.simplify(sum(sp.solve(CHAR, s)) + Kr / LTs) == 0
     K323 = sp.simplify(gains[Kr].subs(s2, s1))
     tau324 = sp.simplify(gains[taur].subs(s2, s1))
     assert sp.simplify(K323 - 2 * LTs * s1) == 0 and sp.simplify(tau324 - 2 / s1) == 0
-    assert sp.simplify((2 * sp.pi * f1) / 10 - sp.pi * f1 / 5) == 0      # eq. 3.22
+    assert sp.simplify((2 * sp.pi * f1) / 10 - sp.pi * f1 / 5) == 0  # eq. 3.22
     wn = sp.sqrt((Kr / (LTs * taur)).subs({Kr: K323, taur: tau324}))
     zeta = sp.simplify((Kr / LTs).subs({Kr: K323}) / (2 * wn))
-    assert sp.simplify(wn - s1) == 0 and zeta == 1                      # eqs 3.20-3.21
+    assert sp.simplify(wn - s1) == 0 and zeta == 1  # eqs 3.20-3.21
     g = CurrentRegulatorGains.from_pole_placement(p.L_T, f_1)
     s1_num = float((sp.pi * f1 / 5).subs(f1, f_1))
     assert math.isclose(g.s_1, s1_num, rel_tol=1e-14)
@@ -226,8 +247,16 @@ def pole_placement(p, f_1: float) -> dict:
     poles_rs = np.roots([1.0, (g.K_r + p.R_s) / p.L_T, g.K_r / (p.L_T * g.tau_r)])
     K_Lr = 2.0 * p.L_r * g.s_1
     poles_Lr = np.sort(np.roots([1.0, K_Lr / p.L_T, K_Lr / (p.L_T * g.tau_r)]).real)
-    return {"f_1": f_1, "s_1": g.s_1, "K_r": g.K_r, "tau_r_us": 1e6 * g.tau_r,
-            "poles_rs_fast": -poles_rs.real.min() / g.s_1,
-            "poles_rs_slow": -poles_rs.real.max() / g.s_1, "K_Lr": K_Lr,
-            "pole_Lr_fast": -poles_Lr[0] / g.s_1, "pole_Lr_slow": -poles_Lr[1] / g.s_1,
-            "w_1_f1": 2 * math.pi * f_1, "poles": poles}
+    return {
+        "f_1": f_1,
+        "s_1": g.s_1,
+        "K_r": g.K_r,
+        "tau_r_us": 1e6 * g.tau_r,
+        "poles_rs_fast": -poles_rs.real.min() / g.s_1,
+        "poles_rs_slow": -poles_rs.real.max() / g.s_1,
+        "K_Lr": K_Lr,
+        "pole_Lr_fast": -poles_Lr[0] / g.s_1,
+        "pole_Lr_slow": -poles_Lr[1] / g.s_1,
+        "w_1_f1": 2 * math.pi * f_1,
+        "poles": poles,
+    }

@@ -24,17 +24,24 @@ v_abc = V * sp.Matrix([sp.cos(theta_e), sp.cos(theta_e - _a), sp.cos(theta_e - 2
 
 def Ks_sym(theta):
     """Eq. 2.22 as printed (cos(theta - 4 pi/3) = cos(theta + 2 pi/3))."""
-    return sp.Rational(2, 3) * sp.Matrix([
-        [sp.cos(theta), sp.cos(theta - _a), sp.cos(theta - 2 * _a)],
-        [sp.sin(theta), sp.sin(theta - _a), sp.sin(theta - 2 * _a)],
-        [sp.Rational(1, 2)] * 3])
+    return sp.Rational(2, 3) * sp.Matrix(
+        [
+            [sp.cos(theta), sp.cos(theta - _a), sp.cos(theta - 2 * _a)],
+            [sp.sin(theta), sp.sin(theta - _a), sp.sin(theta - 2 * _a)],
+            [sp.Rational(1, 2)] * 3,
+        ]
+    )
 
 
 def Ks_inv_sym(theta):
     """Eq. 2.23 as printed."""
-    return sp.Matrix([[sp.cos(theta), sp.sin(theta), 1],
-                      [sp.cos(theta - _a), sp.sin(theta - _a), 1],
-                      [sp.cos(theta - 2 * _a), sp.sin(theta - 2 * _a), 1]])
+    return sp.Matrix(
+        [
+            [sp.cos(theta), sp.sin(theta), 1],
+            [sp.cos(theta - _a), sp.sin(theta - _a), 1],
+            [sp.cos(theta - 2 * _a), sp.sin(theta - 2 * _a), 1],
+        ]
+    )
 
 
 def P24(theta):
@@ -50,8 +57,9 @@ def check_transforms() -> None:
     assert sp.simplify(Ks_sym(th) - R3 * Ks_sym(0)) == sp.zeros(3, 3)
     v_qd0 = sp.simplify(Ks_sym(w * t) * v_abc)
     assert sp.simplify(v_qd0 - sp.Matrix([V * sp.cos(phi), -V * sp.sin(phi), 0])) == sp.zeros(3, 1)
-    assert sp.simplify(Ks_inv_sym(th).T * Ks_inv_sym(th)
-                       - sp.diag(sp.Rational(3, 2), sp.Rational(3, 2), 3)) == sp.zeros(3, 3)
+    assert sp.simplify(
+        Ks_inv_sym(th).T * Ks_inv_sym(th) - sp.diag(sp.Rational(3, 2), sp.Rational(3, 2), 3)
+    ) == sp.zeros(3, 3)
 
 
 def check_package_transforms(n: int = 5, seed: int = 22) -> None:
@@ -104,21 +112,33 @@ Fs = sp.symbols("F_qs F_ds F_qr F_dr", real=True)
 F_qs, F_ds, F_qr, F_dr = Fs
 Is = sp.symbols("i_qs i_ds i_qr i_dr", real=True)
 i_qs, i_ds, i_qr, i_dr = Is
-X_ml = 1 / (1 / X_m + 1 / X_ls + 1 / X_lr)                        # eq. 2.39
-F_qm = X_ml * (F_qs / X_ls + F_qr / X_lr)                         # eq. 2.37
-F_dm = X_ml * (F_ds / X_ls + F_dr / X_lr)                         # eq. 2.38
-PRINTED_I = {i_qs: (F_qs - F_qm) / X_ls, i_ds: (F_ds - F_qm) / X_ls,    # eqs 2.40-2.43
-             i_qr: (F_qr - F_qm) / X_lr, i_dr: (F_dr - F_qm) / X_lr}    # as printed
-CORRECTED_I = {i_qs: (F_qs - F_qm) / X_ls, i_ds: (F_ds - F_dm) / X_ls,
-               i_qr: (F_qr - F_qm) / X_lr, i_dr: (F_dr - F_dm) / X_lr}
+X_ml = 1 / (1 / X_m + 1 / X_ls + 1 / X_lr)  # eq. 2.39
+F_qm = X_ml * (F_qs / X_ls + F_qr / X_lr)  # eq. 2.37
+F_dm = X_ml * (F_ds / X_ls + F_dr / X_lr)  # eq. 2.38
+PRINTED_I = {
+    i_qs: (F_qs - F_qm) / X_ls,
+    i_ds: (F_ds - F_qm) / X_ls,  # eqs 2.40-2.43
+    i_qr: (F_qr - F_qm) / X_lr,
+    i_dr: (F_dr - F_qm) / X_lr,
+}  # as printed
+CORRECTED_I = {
+    i_qs: (F_qs - F_qm) / X_ls,
+    i_ds: (F_ds - F_dm) / X_ls,
+    i_qr: (F_qr - F_qm) / X_lr,
+    i_dr: (F_dr - F_dm) / X_lr,
+}
 CAGE = {v_qr: 0, v_dr: 0}
 """A squirrel-cage rotor: no rotor voltage."""
 
 
 def flux(iqs, ids, iqr, idr):
     """Eqs 2.33-2.36: the flux linkages per second (F_qs, F_ds, F_qr, F_dr)."""
-    return (X_ls * iqs + X_m * (iqs + iqr), X_ls * ids + X_m * (ids + idr),
-            X_lr * iqr + X_m * (iqs + iqr), X_lr * idr + X_m * (ids + idr))
+    return (
+        X_ls * iqs + X_m * (iqs + iqr),
+        X_ls * ids + X_m * (ids + idr),
+        X_lr * iqr + X_m * (iqs + iqr),
+        X_lr * idr + X_m * (ids + idr),
+    )
 
 
 def check_voltage_matrix() -> None:
@@ -127,15 +147,25 @@ def check_voltage_matrix() -> None:
     psi = [f / w_b for f in flux(*it_)]
     L_s, L_r, L_m = (X_ls + X_m) / w_b, (X_lr + X_m) / w_b, X_m / w_b
     w_sl = w_e - w_r
-    M0 = sp.Matrix([[R_s, w_e * L_s, 0, w_e * L_m], [-w_e * L_s, R_s, -w_e * L_m, 0],
-                    [0, w_sl * L_m, R_r, w_sl * L_r], [-w_sl * L_m, 0, -w_sl * L_r, R_r]])
+    M0 = sp.Matrix(
+        [
+            [R_s, w_e * L_s, 0, w_e * L_m],
+            [-w_e * L_s, R_s, -w_e * L_m, 0],
+            [0, w_sl * L_m, R_r, w_sl * L_r],
+            [-w_sl * L_m, 0, -w_sl * L_r, R_r],
+        ]
+    )
     Mp = sp.Matrix([[L_s, 0, L_m, 0], [0, L_s, 0, L_m], [L_m, 0, L_r, 0], [0, L_m, 0, L_r]])
     i_vec = sp.Matrix(it_)
     v_225 = M0 * i_vec + Mp * i_vec.diff(t)
-    v_226_229 = sp.Matrix([R_s * it_[0] + psi[0].diff(t) + w_e * psi[1],
-                           R_s * it_[1] + psi[1].diff(t) - w_e * psi[0],
-                           R_r * it_[2] + psi[2].diff(t) + w_sl * psi[3],
-                           R_r * it_[3] + psi[3].diff(t) - w_sl * psi[2]])
+    v_226_229 = sp.Matrix(
+        [
+            R_s * it_[0] + psi[0].diff(t) + w_e * psi[1],
+            R_s * it_[1] + psi[1].diff(t) - w_e * psi[0],
+            R_r * it_[2] + psi[2].diff(t) + w_sl * psi[3],
+            R_r * it_[3] + psi[3].diff(t) - w_sl * psi[2],
+        ]
+    )
     assert sp.simplify(v_225 - v_226_229) == sp.zeros(4, 1)
 
 
@@ -159,7 +189,7 @@ def currents_table() -> pd.DataFrame:
     cur = currents()
     rows = []
     for eq, i in zip(("2.40", "2.41", "2.42", "2.43"), Is, strict=True):
-        assert sp.simplify(cur[i] - CORRECTED_I[i]) == 0        # F_dm on the d axis: right
+        assert sp.simplify(cur[i] - CORRECTED_I[i]) == 0  # F_dm on the d axis: right
         rows.append((eq, str(i), sp.simplify(cur[i] - PRINTED_I[i]) == 0))
     return pd.DataFrame(rows, columns=["eq.", "current", "printed = derived"]).set_index("eq.")
 
@@ -198,10 +228,13 @@ def state_equations_table() -> pd.DataFrame:
     """Derived minus printed eqs 2.46-2.49, and whether they agree for a squirrel cage."""
     derived, printed = state_equations()
     diff = [sp.simplify(d - p) for d, p in zip(derived, printed, strict=True)]
-    return pd.DataFrame({"eq.": ["2.46", "2.47", "2.48", "2.49"],
-                         "derived − printed": [str(d) for d in diff],
-                         "agree for v_qr = v_dr = 0": [sp.simplify(d.subs(CAGE)) == 0
-                                                       for d in diff]}).set_index("eq.")
+    return pd.DataFrame(
+        {
+            "eq.": ["2.46", "2.47", "2.48", "2.49"],
+            "derived − printed": [str(d) for d in diff],
+            "agree for v_qr = v_dr = 0": [sp.simplify(d.subs(CAGE)) == 0 for d in diff],
+        }
+    ).set_index("eq.")
 
 
 def check_dq_model(machines, n_points: int = 200, seed: int = 2015) -> None:
@@ -227,13 +260,14 @@ def check_dq_model(machines, n_points: int = 200, seed: int = 2015) -> None:
             F = tuple(rng.normal(scale=300.0, size=4))
             v = tuple(rng.normal(scale=200.0, size=4))
             we, wr = rng.uniform(-400.0, 400.0, size=2)
-            ours = m.flux_derivatives(*F, v[0], v[1], we, wr, v_qr=v[2], v_dr=v[3])
+            ours = m.flux_derivatives(F[0], F[1], F[2], F[3], v[0], v[1], we, wr, v_qr=v[2], v_dr=v[3])
             ref = f_derived(*pv, *F, *v, we, wr)
             scale = max(1.0, max(abs(x) for x in ref))
             assert max(abs(a - b) for a, b in zip(ours, ref, strict=True)) < 1e-12 * scale
             i_ref = f_cur(*pv, *F)
-            assert (max(abs(a - b) for a, b in zip(m.currents(*F), i_ref, strict=True))
-                    < 1e-12 * max(1.0, max(map(abs, F))))
+            assert max(abs(a - b) for a, b in zip(m.currents(*F), i_ref, strict=True)) < 1e-12 * max(
+                1.0, max(map(abs, F))
+            )
             wrong = f_printed(*pv, *F, *v, we, wr)
             assert abs(wrong[2] - ours[2]) > 1e-6 * scale
             A, B = m.state_matrix(we, wr)
@@ -308,13 +342,18 @@ def charge_polarisation() -> dict:
     pole = sp.solve(sp.denom(sp.together(pol_printed)), it_s)
     assert pole == [Q_s / 10]
     Kp, Qp = sp.symbols("K_p Q_p", positive=True)
-    x = sp.Symbol("x", positive=True)                       # it = x Q with 0 < x < 0.1
+    x = sp.Symbol("x", positive=True)  # it = x Q with 0 < x < 0.1
     sub = {K_s_: Kp, Q_s: Qp, it_s: x * Qp}
     assert sp.simplify(pol_printed.subs(sub).subs(x, sp.Rational(1, 20))) > 0
     assert sp.simplify(pol_corrected.subs(sub)) < 0
     E0_, R_, A_, B_, i_ = sp.symbols("E_0 R A B i", real=True)
     V252 = E0_ - R_ * i_ - K_s_ * Q_s / (Q_s - it_s) * (it_s + i_star) + A_ * sp.exp(-B_ * it_s)
-    V251c = (E0_ - R_ * i_ - K_s_ * Q_s / (it_s + Q_s / 10) * i_star
-             - K_s_ * Q_s / (Q_s - it_s) * it_s + A_ * sp.exp(-B_ * it_s))
+    V251c = (
+        E0_
+        - R_ * i_
+        - K_s_ * Q_s / (it_s + Q_s / 10) * i_star
+        - K_s_ * Q_s / (Q_s - it_s) * it_s
+        + A_ * sp.exp(-B_ * it_s)
+    )
     assert sp.simplify((V252 - V251c).subs(i_star, 0)) == 0
     return {"soc_pole_pct": float(100 * (1 - pole[0] / Q_s))}

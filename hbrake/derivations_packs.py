@@ -32,8 +32,7 @@ def discharge(E0, R, K, A, B, Q, i, i_s, it):
 
 def charge(E0, R, K, A, B, Q, i, i_s, it, sign=+1):
     """Eq. 2.51, the charge branch: ``sign = +1`` the corrected form, ``-1`` the printed."""
-    return (E0 - R * i - K * Q / (it + sign * Q / 10) * i_s - K * Q / (Q - it) * it
-            + A * sp.exp(-B * it))
+    return E0 - R * i - K * Q / (it + sign * Q / 10) * i_s - K * Q / (Q - it) * it + A * sp.exp(-B * it)
 
 
 def derive_pack_scaling() -> dict:
@@ -90,15 +89,21 @@ def printed_a3(found: dict) -> pd.DataFrame:
     """
     V1, V2, Q1_, Q2_ = sp.symbols("V_batt1 V_batt2 Q_1 Q_2", positive=True)
     ratings = {N_s: V2 / V1, N_p: Q2_ / Q1_}
-    printed = {E2: E1 * V2 / V1, R2: R1 * V2 / V1 * Q1_ / Q2_, K2: K1 * V2 / V1 * Q1_ / Q2_,
-               A2: A1 * V2 / V1, B2: B1 * Q1_ / Q2_}
+    printed = {
+        E2: E1 * V2 / V1,
+        R2: R1 * V2 / V1 * Q1_ / Q2_,
+        K2: K1 * V2 / V1 * Q1_ / Q2_,
+        A2: A1 * V2 / V1,
+        B2: B1 * Q1_ / Q2_,
+    }
     rows = []
     for n, sym in enumerate(PACK, start=1):
         derived = found[sym].subs(ratings).subs(Q1, Q1_)
         same = sp.simplify(derived - printed[sym]) == 0
         rows.append((f"A3.{n}", str(sym), str(found[sym]), "yes" if same else "no"))
-    return pd.DataFrame(rows, columns=["eq.", "pack parameter", "derived (N_s, N_p)",
-                                       "= printed"]).set_index("eq.")
+    return pd.DataFrame(rows, columns=["eq.", "pack parameter", "derived (N_s, N_p)", "= printed"]).set_index(
+        "eq."
+    )
 
 
 def pack_counts(cell, packs: dict) -> tuple[pd.DataFrame, dict]:
@@ -123,13 +128,30 @@ def pack_counts(cell, packs: dict) -> tuple[pd.DataFrame, dict]:
     for key, b in packs.items():
         ns, np_ = b.N_series, b.N_parallel
         ns_i, np_i = round(ns), round(np_)
-        values.update({f"{key}_Ns": ns, f"{key}_Np": np_, f"{key}_Ns_int": int(ns_i),
-                       f"{key}_Np_int": int(np_i), f"{key}_V_int": ns_i * cell.V_nom,
-                       f"{key}_Q_int": np_i * cell.Q})
-        rows.append((b.name, f"{ns:.4f}", f"{np_:.4f}", f"{ns_i} s {np_i} p",
-                     f"{ns_i * cell.V_nom:.1f}", f"{np_i * cell.Q:.1f}"))
-    table = pd.DataFrame(rows, columns=["pack", "N_s = V2/V1", "N_p = Q2/Q1", "nearest integers",
-                                        "their V_nom (V)", "their Q (Ah)"]).set_index("pack")
+        values.update(
+            {
+                f"{key}_Ns": ns,
+                f"{key}_Np": np_,
+                f"{key}_Ns_int": int(ns_i),
+                f"{key}_Np_int": int(np_i),
+                f"{key}_V_int": ns_i * cell.V_nom,
+                f"{key}_Q_int": np_i * cell.Q,
+            }
+        )
+        rows.append(
+            (
+                b.name,
+                f"{ns:.4f}",
+                f"{np_:.4f}",
+                f"{ns_i} s {np_i} p",
+                f"{ns_i * cell.V_nom:.1f}",
+                f"{np_i * cell.Q:.1f}",
+            )
+        )
+    table = pd.DataFrame(
+        rows,
+        columns=["pack", "N_s = V2/V1", "N_p = Q2/Q1", "nearest integers", "their V_nom (V)", "their Q (Ah)"],
+    ).set_index("pack")
     return table, values
 
 
@@ -164,23 +186,38 @@ def printed_rounding(packs: dict) -> tuple[pd.DataFrame, dict]:
         for par, unit in UNITS.items():
             text = printed[key][par]
             ours = getattr(b, par)
-            q = Decimal(1).scaleb(Decimal(text).as_tuple().exponent)  # e.g. 0.001 for "17.614"
+            exponent = Decimal(text).as_tuple().exponent  # e.g. -3 for "17.614"
+            assert isinstance(exponent, int)
+            q = Decimal(1).scaleb(exponent)
             exact = Decimal(repr(ours))
             rnd = exact.quantize(q, rounding=ROUND_HALF_UP)
             trunc = exact.quantize(q, rounding=ROUND_DOWN)
-            rows.append({"pack": key, "parameter": par, "unit": unit, "printed": text,
-                         "ours": f"{ours:.7g}", "ours rounded": str(rnd),
-                         "ours truncated": str(trunc), "printed = rounded": str(rnd) == text,
-                         "printed = truncated": str(trunc) == text})
+            rows.append(
+                {
+                    "pack": key,
+                    "parameter": par,
+                    "unit": unit,
+                    "printed": text,
+                    "ours": f"{ours:.7g}",
+                    "ours rounded": str(rnd),
+                    "ours truncated": str(trunc),
+                    "printed = rounded": str(rnd) == text,
+                    "printed = truncated": str(trunc) == text,
+                }
+            )
     table = pd.DataFrame(rows).set_index(["pack", "parameter"])
     aux = packs["aux"]
     n_rounded = int(table["printed = rounded"].sum())
     values = {
-        "aux_A_full": aux.A, "aux_B_full": aux.B,
+        "aux_A_full": aux.A,
+        "aux_B_full": aux.B,
         "aux_A_rounded": float(table.loc[("aux", "A"), "ours rounded"]),
         "aux_B_rounded": float(table.loc[("aux", "B"), "ours rounded"]),
-        "aux_A_printed": float(printed["aux"]["A"]), "aux_B_printed": float(printed["aux"]["B"]),
-        "n_printed": n_rounded, "n_all": int(len(table)), "n_truncated": len(table) - n_rounded,
+        "aux_A_printed": float(printed["aux"]["A"]),
+        "aux_B_printed": float(printed["aux"]["B"]),
+        "n_printed": n_rounded,
+        "n_all": int(len(table)),
+        "n_truncated": len(table) - n_rounded,
         "aux_A_relerr": float(f"{abs(float(printed['aux']['A']) / aux.A - 1.0):.3g}"),
         "aux_B_relerr": float(f"{abs(float(printed['aux']['B']) / aux.B - 1.0):.3g}"),
     }

@@ -17,12 +17,11 @@ import math
 import re
 
 import matplotlib as mpl
-import numpy as np
 import matplotlib.pyplot as plt
+import numpy as np
 
 # Okabe & Ito (2008) colour-blind-safe palette, in a fixed order.
-COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
-           "#000000")
+COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 """The colour cycle of every figure."""
 
 THESIS_COLOUR = "#000000"
@@ -73,8 +72,10 @@ def new_figure(nrows: int = 1, ncols: int = 1, sharex: bool = True, **kwargs):
     ``(fig, array of axes)`` otherwise. The height grows with ``nrows``."""
     style()
     w, h = _RC["figure.figsize"]
-    kwargs.setdefault("figsize", (w if ncols == 1 else min(w * ncols * 0.75, 12.0),
-                                  h if nrows == 1 else 0.62 * h * nrows + 0.6))
+    kwargs.setdefault(
+        "figsize",
+        (w if ncols == 1 else min(w * ncols * 0.75, 12.0), h if nrows == 1 else 0.62 * h * nrows + 0.6),
+    )
     return plt.subplots(nrows, ncols, sharex=sharex, squeeze=True, **kwargs)
 
 
@@ -86,8 +87,10 @@ def label_axes(ax, xlabel: str, ylabel: str) -> None:
     e.g. ``"time t (s)"``, ``"speed (rad/s)"``, ``"slip s (–)"`` for a pure number."""
     for which, text in (("xlabel", xlabel), ("ylabel", ylabel)):
         if not isinstance(text, str) or not _UNIT.search(text):
-            raise ValueError(f"{which} = {text!r} has no unit: end it with '(unit)', "
-                             f"e.g. 'time t (s)', or '(–)' for a pure number")
+            raise ValueError(
+                f"{which} = {text!r} has no unit: end it with '(unit)', "
+                f"e.g. 'time t (s)', or '(–)' for a pure number"
+            )
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
 
@@ -105,8 +108,17 @@ def thesis_label(value, figure=None, unit: str | None = None) -> str:
     return f"{where}: {_fmt(value)}{u}"
 
 
-def mark_thesis(ax, value, *, at=None, kind: str = "level", label: str | None = None,
-                figure=None, unit: str | None = None, color: str = THESIS_COLOUR):
+def mark_thesis(
+    ax,
+    value,
+    *,
+    at=None,
+    kind: str = "level",
+    label: str | None = None,
+    figure=None,
+    unit: str | None = None,
+    color: str = THESIS_COLOUR,
+):
     """Draw a value the thesis states on ``ax`` and return the artist.
 
     ``kind``:
@@ -137,10 +149,20 @@ def mark_thesis(ax, value, *, at=None, kind: str = "level", label: str | None = 
         if isinstance(at, (tuple, list)):
             lo, hi = at
             x = 0.5 * (lo + hi)
-            return ax.errorbar([x], [value], xerr=[[x - lo], [hi - x]], fmt="o", mfc="none",
-                               mec=color, ecolor=color, ms=8, mew=1.5, capsize=3, label=label)
-        (art,) = ax.plot([at], [value], "o", mfc="none", mec=color, ms=8, mew=1.5,
-                         label=label)
+            return ax.errorbar(
+                [x],
+                [value],
+                xerr=[[x - lo], [hi - x]],
+                fmt="o",
+                mfc="none",
+                mec=color,
+                ecolor=color,
+                ms=8,
+                mew=1.5,
+                capsize=3,
+                label=label,
+            )
+        (art,) = ax.plot([at], [value], "o", mfc="none", mec=color, ms=8, mew=1.5, label=label)
         return art
     raise ValueError(f"kind = {kind!r} is not allowed: one of 'level', 'time', 'point'")
 
@@ -209,10 +231,9 @@ def plot_pack_discharge(cell, packs, c_rate: float = 1.0):
 
     fig, ax = new_figure()
     d_cell = discharge_curve(cell, c_rate * cell.Q, n=400)
-    ax.plot(d_cell["capacity_Ah"], d_cell["voltage_V"], lw=4, alpha=0.35,
-            label=f"cell, {c_rate:g}C")
+    ax.plot(d_cell["capacity_Ah"], d_cell["voltage_V"], lw=4, alpha=0.35, label=f"cell, {c_rate:g}C")
     worst = 0.0
-    for b, ls in zip(packs, ("--", ":")):
+    for b, ls in zip(packs, ("--", ":"), strict=False):
         d = discharge_curve(b, c_rate * b.Q, n=400)
         it_cell = d["capacity_Ah"] / b.N_parallel
         v_cell = d["voltage_V"] / b.N_series
@@ -247,7 +268,7 @@ def plot_torque_slip(s_grid, curves: dict, machines: dict):
         every 25th slip).
     """
     fig, axes = new_figure(1, len(machines), sharex=True)
-    for ax, (key, p) in zip(np.atleast_1d(axes), machines.items()):
+    for ax, (key, p) in zip(np.atleast_1d(axes), machines.items(), strict=True):
         T_eq220, T_exact, T_dq = curves[key]
         ax.plot(s_grid, T_exact, label="exact circuit")
         ax.plot(s_grid[::25], T_dq[::25], "o", ms=4, mfc="none", label="dq model, steady state")
@@ -297,13 +318,13 @@ def plot_free_acceleration(fa, p, tv):
     for n, (key, (w_r, T_e)) in enumerate(fa.runs.items()):
         colour = COLOURS[n]
         ax.plot(w_r, T_e, color=colour, label=f"dq model, {fa.cases[key]:.1f} V")
-        V1 = fa.cases[key] / math.sqrt(2.0)          # phase rms of the amplitude-invariant v_qs
+        V1 = fa.cases[key] / math.sqrt(2.0)  # phase rms of the amplitude-invariant v_qs
         T_ss = [exact_circuit(p, V1, 1.0 - w / p.omega_b)[0] for w in w_ss]
-        ax.plot(w_ss, T_ss, "--", color=colour, lw=1.0,
-                label=f"steady state, {fa.cases[key]:.1f} V")
+        ax.plot(w_ss, T_ss, "--", color=colour, lw=1.0, label=f"steady state, {fa.cases[key]:.1f} V")
     T0, w0 = tv.loc["fa_torque_at_sync", "value"], tv.loc["fa_speed_at_zero_torque", "value"]
-    mark_thesis(ax, T0, at=w0, kind="point", figure="2.17",
-                label=f"thesis Fig. 2.17: {T0:g} N·m at {w0:g} rad/s")
+    mark_thesis(
+        ax, T0, at=w0, kind="point", figure="2.17", label=f"thesis Fig. 2.17: {T0:g} N·m at {w0:g} rad/s"
+    )
     label_axes(ax, r"rotor speed $\omega_r$ (rad/s, electrical)", "torque $T_e$ (N·m)")
     ax.set_title("Fig. 2.17: torque against speed")
     ax.legend(loc="lower center", fontsize=8)
@@ -364,16 +385,38 @@ def annotate_thesis(ax, value, kind: str, text: str, at=None, pos=(0.99, "above"
     x, where = pos
     up = where == "above"
     if kind == "time":
-        ax.annotate(text, xy=(value, 0.98), xycoords=("data", "axes fraction"), xytext=(3, 0),
-                    textcoords="offset points", rotation=90, ha="left", va="top", fontsize=7.5)
+        ax.annotate(
+            text,
+            xy=(value, 0.98),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, 0),
+            textcoords="offset points",
+            rotation=90,
+            ha="left",
+            va="top",
+            fontsize=7.5,
+        )
     elif kind == "point":
-        ax.annotate(text, xy=(at, value), xytext=(8, 3 if up else -3), textcoords="offset points",
-                    ha="left", va="bottom" if up else "top", fontsize=7.5)
+        ax.annotate(
+            text,
+            xy=(at, value),
+            xytext=(8, 3 if up else -3),
+            textcoords="offset points",
+            ha="left",
+            va="bottom" if up else "top",
+            fontsize=7.5,
+        )
     else:
-        ax.annotate(text, xy=(x, value), xycoords=("axes fraction", "data"),
-                    xytext=(0, 2 if up else -2), textcoords="offset points",
-                    ha="right" if x > 0.5 else "left", va="bottom" if up else "top",
-                    fontsize=7.5)
+        ax.annotate(
+            text,
+            xy=(x, value),
+            xycoords=("axes fraction", "data"),
+            xytext=(0, 2 if up else -2),
+            textcoords="offset points",
+            ha="right" if x > 0.5 else "left",
+            va="bottom" if up else "top",
+            fontsize=7.5,
+        )
     return art
 
 
@@ -411,13 +454,11 @@ def mark_rows(ax, tv, figure: str, unit: str, t_brake=None, skip=(), at=None, po
             continue
         p = pos.get(r.id, (0.99, "above"))
         if r.unit == "s" and r.reading == "lower_bound":
-            annotate_thesis(ax, t_brake + r.value, "time",
-                            f"thesis: stop > {r.value:g} s after the brake")
+            annotate_thesis(ax, t_brake + r.value, "time", f"thesis: stop > {r.value:g} s after the brake")
         elif r.unit == "s":
             annotate_thesis(ax, r.value, "time", thesis_label(r.value, None, "s"))
         elif r.unit == unit and r.id in at:
-            annotate_thesis(ax, r.value, "point", thesis_label(r.value, None, unit),
-                            at=at[r.id], pos=p)
+            annotate_thesis(ax, r.value, "point", thesis_label(r.value, None, unit), at=at[r.id], pos=p)
         elif r.unit == unit:
             annotate_thesis(ax, r.value, "level", thesis_label(r.value, None, unit), pos=p)
         else:
@@ -438,9 +479,11 @@ def legend_with_thesis(ax, **kw):
 
 def plug_styles(R_ext: float) -> list[dict]:
     """Line styles of the three plug-braking runs: default, thesis coupling, R_ext."""
-    return [series("P", label="power coupling (default)"),
-            dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
-            dict(color=COLOURS[4], ls="-.", label=f"$R_\\mathrm{{ext}}$ = {R_ext:g} Ω")]
+    return [
+        series("P", label="power coupling (default)"),
+        dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+        dict(color=COLOURS[4], ls="-.", label=f"$R_\\mathrm{{ext}}$ = {R_ext:g} Ω"),
+    ]
 
 
 def plot_plug_speed(plug: dict, styles, tv, omega_b: float):
@@ -466,19 +509,33 @@ def plot_plug_speed(plug: dict, styles, tv, omega_b: float):
     P0 = next(iter(plug.values()))
     tvi = tv.set_index("id")
     fig, axes = new_figure(2, 1)
-    for res, st in zip(plug.values(), styles):
+    for res, st in zip(plug.values(), styles, strict=False):
         axes[0].plot(res.frame.time_s, res.frame.omega_r_elec_rad_s, **st)
-    axes[1].plot(P0.frame.time_s, P0.frame.omega_e_aux_rad_s, color=COLOURS[0], lw=2.4,
-                 label="RMF speed $\\omega_e$ (supply cut at standstill)")
+    axes[1].plot(
+        P0.frame.time_s,
+        P0.frame.omega_e_aux_rad_s,
+        color=COLOURS[0],
+        lw=2.4,
+        label="RMF speed $\\omega_e$ (supply cut at standstill)",
+    )
     slip = tvi.loc["plug_slip_initial", "value"]
     w_slip = (1.0 - slip) * omega_b
-    annotate_thesis(axes[0], w_slip, "level", f"thesis: {100 * slip:g} % slip, i.e. "
-                    f"{w_slip:.1f} rad/s", pos=(0.99, "below"))
-    drawn = mark_rows(axes[0], tv, "3.2", "rad/s",
-                      skip=("plug_omega_rmf_before", "plug_omega_rmf_after"))
-    drawn += mark_rows(axes[1], tv, "3.2", "rad/s", skip=("plug_t_brake", "plug_t_stop"),
-                       pos={"plug_omega_rmf_before": (0.99, "below"),
-                            "plug_omega_rmf_after": (0.01, "above")})
+    annotate_thesis(
+        axes[0],
+        w_slip,
+        "level",
+        f"thesis: {100 * slip:g} % slip, i.e. {w_slip:.1f} rad/s",
+        pos=(0.99, "below"),
+    )
+    drawn = mark_rows(axes[0], tv, "3.2", "rad/s", skip=("plug_omega_rmf_before", "plug_omega_rmf_after"))
+    drawn += mark_rows(
+        axes[1],
+        tv,
+        "3.2",
+        "rad/s",
+        skip=("plug_t_brake", "plug_t_stop"),
+        pos={"plug_omega_rmf_before": (0.99, "below"), "plug_omega_rmf_after": (0.01, "above")},
+    )
     axes[0].set_title("Fig. 3.2: rotor speed and RMF speed during plug braking (auxiliary motor)")
     label_axes(axes[0], "time t (s)", "rotor speed $\\omega_r$ (rad/s)")
     label_axes(axes[1], "time t (s)", "RMF speed $\\omega_e$ (rad/s)")
@@ -487,9 +544,23 @@ def plot_plug_speed(plug: dict, styles, tv, omega_b: float):
     return fig, drawn + ["plug_slip_initial"]
 
 
-def plot_runs(runs: dict, styles, tv, column: str, figure: str, unit: str, title: str,
-              ylabel: str, scale: float = 1.0, pos=None, legend=None, zero=False, lw=None,
-              thesis_legend=True, extra=()):
+def plot_runs(
+    runs: dict,
+    styles,
+    tv,
+    column: str,
+    figure: str,
+    unit: str,
+    title: str,
+    ylabel: str,
+    scale: float = 1.0,
+    pos=None,
+    legend=None,
+    zero=False,
+    lw=None,
+    thesis_legend=True,
+    extra=(),
+):
     """One column of several runs against time, with the thesis rows of ``figure``.
 
     Parameters
@@ -530,7 +601,7 @@ def plot_runs(runs: dict, styles, tv, column: str, figure: str, unit: str, title
     """
     fig, ax = new_figure()
     width = {} if lw is None else {"lw": lw}
-    for res, st in zip(runs.values(), styles):
+    for res, st in zip(runs.values(), styles, strict=False):
         ax.plot(res.frame.time_s, scale * res.frame[column], **width, **st)
     for x, y, kw in extra:
         ax.plot(x, y, **kw)
@@ -546,8 +617,17 @@ def plot_runs(runs: dict, styles, tv, column: str, figure: str, unit: str, title
     return fig, ax, drawn
 
 
-def plot_soc(runs: dict, styles, tv, figure: str, ids: tuple, t_brake: float, title: str,
-             legend_loc: str, sign: str = ""):
+def plot_soc(
+    runs: dict,
+    styles,
+    tv,
+    figure: str,
+    ids: tuple,
+    t_brake: float,
+    title: str,
+    legend_loc: str,
+    sign: str = "",
+):
     """SOC of several runs (top) and its change since the brake (bottom), thesis values.
 
     Parameters
@@ -575,16 +655,20 @@ def plot_soc(runs: dict, styles, tv, figure: str, ids: tuple, t_brake: float, ti
     tvi = tv.set_index("id")
     start, end, change = ids
     fig, axes = new_figure(2, 1)
-    for res, st in zip(runs.values(), styles):
+    for res, st in zip(runs.values(), styles, strict=False):
         f, m = res.frame, res.metrics
         axes[0].plot(f.time_s, f.soc_pct, **st)
         b = f[f.time_s >= m["t_brake_s"]]
         axes[1].plot(b.time_s, b.soc_pct - m["soc_start_pct"], **st)
     drawn = mark_rows(axes[0], tv, figure, "%", at={start: t_brake}, pos={end: (0.01, "below")})
     row = tvi.loc[change]
-    annotate_thesis(axes[1], row.value, "level",
-                    f"thesis: {sign}{row.value:g} points ({tvi.loc[start, 'value']:g} → "
-                    f"{tvi.loc[end, 'value']:g} %)", pos=(0.01, "below"))
+    annotate_thesis(
+        axes[1],
+        row.value,
+        "level",
+        f"thesis: {sign}{row.value:g} points ({tvi.loc[start, 'value']:g} → {tvi.loc[end, 'value']:g} %)",
+        pos=(0.01, "below"),
+    )
     if sign:
         axes[1].axhline(0.0, color="0.5", lw=0.8)
     axes[0].set_title(title)
@@ -618,19 +702,34 @@ def plot_regen_speed(R0, RS, RG, tv, w_m_guard: float, t_split: float = 4.8):
     drawn : list of str
     """
     fig, ax = new_figure()
-    for res, st, cst in ((R0, series("R", label="rotor, hard braking (default, guard on)"),
-                          series("C", label="command, hard braking")),
-                         (RS, dict(color=COLOURS[5], label="rotor, service braking 40 rad/s²"),
-                          dict(color=COLOURS[5], ls=":", lw=1.2, label="command, service braking"))):
+    for res, st, cst in (
+        (
+            R0,
+            series("R", label="rotor, hard braking (default, guard on)"),
+            series("C", label="command, hard braking"),
+        ),
+        (
+            RS,
+            dict(color=COLOURS[5], label="rotor, service braking 40 rad/s²"),
+            dict(color=COLOURS[5], ls=":", lw=1.2, label="command, service braking"),
+        ),
+    ):
         f = res.frame
         ax.plot(f.time_s, f.omega_m_rad_s, **st)
         ax.plot(f.time_s, f.omega_cmd_rad_s, **cst)
     split = RG.frame[RG.frame.time_s >= t_split]
     ax.plot(split.time_s, split.omega_m_rad_s, **{**GUARD_OFF, "label": "rotor, hard braking, guard off"})
     ax.axhline(w_m_guard, color="0.5", lw=0.8, ls="-.")
-    ax.annotate(f"below {w_m_guard:.1f} rad/s: $|T_e|$ bounded by $\\omega_e \\geq 0$",
-                xy=(0.01, w_m_guard), xycoords=("axes fraction", "data"), xytext=(0, 2),
-                textcoords="offset points", ha="left", va="bottom", fontsize=7.5)
+    ax.annotate(
+        f"below {w_m_guard:.1f} rad/s: $|T_e|$ bounded by $\\omega_e \\geq 0$",
+        xy=(0.01, w_m_guard),
+        xycoords=("axes fraction", "data"),
+        xytext=(0, 2),
+        textcoords="offset points",
+        ha="left",
+        va="bottom",
+        fontsize=7.5,
+    )
     drawn = mark_rows(ax, tv, "3.13", "rad/s", t_brake=R0.metrics["t_brake_s"])
     ax.set_title("Fig. 3.13: machine speed with regenerative braking (main motor)")
     label_axes(ax, "time t (s)", "mechanical speed $\\omega_m$ (rad/s)")
@@ -653,28 +752,56 @@ def plot_regen_rmf(R0, RG, ctx):
     matplotlib.figure.Figure
     """
     f, fg, brk, t0 = R0.frame, RG.frame, ctx.brk, ctx.t0
-    fs = fg[fg.time_s >= t0 - 0.25]            # guard off: from shortly before it departs
+    fs = fg[fg.time_s >= t0 - 0.25]  # guard off: from shortly before it departs
     fig, axes = new_figure(2, 1)
     axes[0].plot(f.time_s, f.omega_r_elec_rad_s, **series("R", label="rotor speed $\\omega_r$ (default)"))
-    axes[0].plot(f.time_s, f.omega_e_main_rad_s, color=COLOURS[0], ls="--",
-                 label="RMF speed $\\omega_e$ (default, guard on)")
-    axes[0].plot(fs.time_s, fs.omega_r_elec_rad_s, color=COLOURS[4], lw=1.0,
-                 label="rotor speed $\\omega_r$, guard off")
-    axes[0].plot(fs.time_s, fs.omega_e_main_rad_s, color=COLOURS[4], ls="--",
-                 label="RMF speed $\\omega_e$, guard off")
+    axes[0].plot(
+        f.time_s,
+        f.omega_e_main_rad_s,
+        color=COLOURS[0],
+        ls="--",
+        label="RMF speed $\\omega_e$ (default, guard on)",
+    )
+    axes[0].plot(
+        fs.time_s, fs.omega_r_elec_rad_s, color=COLOURS[4], lw=1.0, label="rotor speed $\\omega_r$, guard off"
+    )
+    axes[0].plot(
+        fs.time_s, fs.omega_e_main_rad_s, color=COLOURS[4], ls="--", label="RMF speed $\\omega_e$, guard off"
+    )
     axes[0].axhline(0.0, color="0.5", lw=0.8)
-    axes[1].plot(f.time_s, f.omega_e_main_rad_s - f.omega_r_elec_rad_s,
-                 **series("R", label="simulated (default, guard on)"))
-    axes[1].plot(fs.time_s, fs.omega_e_main_rad_s - fs.omega_r_elec_rad_s, color=COLOURS[4],
-                 ls="--", label="simulated, guard off")
-    axes[1].plot(brk.time_s, ctx.w_sl_model, color="k", ls=":", lw=1.4,
-                 label="$R_r L_m i_{qs} / (L_r \\lambda_{dr})$ with $\\lambda_{dr} = L_m i_{ds}$ (default)")
+    axes[1].plot(
+        f.time_s,
+        f.omega_e_main_rad_s - f.omega_r_elec_rad_s,
+        **series("R", label="simulated (default, guard on)"),
+    )
+    axes[1].plot(
+        fs.time_s,
+        fs.omega_e_main_rad_s - fs.omega_r_elec_rad_s,
+        color=COLOURS[4],
+        ls="--",
+        label="simulated, guard off",
+    )
+    axes[1].plot(
+        brk.time_s,
+        ctx.w_sl_model,
+        color="k",
+        ls=":",
+        lw=1.4,
+        label="$R_r L_m i_{qs} / (L_r \\lambda_{dr})$ with $\\lambda_{dr} = L_m i_{ds}$ (default)",
+    )
     axes[1].plot(brk.time_s, -brk.omega_r_elec_rad_s, color="0.5", lw=0.9, label="$-\\omega_r$ (default)")
     for ax in axes:
         ax.axvline(t0, color="0.4", lw=0.8, ls="-.")
-    axes[0].annotate("guard on: $\\omega_e = 0$ (DC braking)\nguard off: $\\omega_e < 0$ (plugging)",
-                     xy=(t0, 0.97), xycoords=("data", "axes fraction"), xytext=(4, 0),
-                     textcoords="offset points", ha="left", va="top", fontsize=8)
+    axes[0].annotate(
+        "guard on: $\\omega_e = 0$ (DC braking)\nguard off: $\\omega_e < 0$ (plugging)",
+        xy=(t0, 0.97),
+        xycoords=("data", "axes fraction"),
+        xytext=(4, 0),
+        textcoords="offset points",
+        ha="left",
+        va="top",
+        fontsize=8,
+    )
     axes[0].set_title("Fig. 3.14: RMF speed and rotor speed (electrical) with regenerative braking")
     label_axes(axes[0], "time t (s)", "electrical speed (rad/s)")
     label_axes(axes[1], "time t (s)", "slip frequency $\\omega_e - \\omega_r$ (rad/s)")
@@ -707,12 +834,25 @@ def plot_regen_torque(R0, RS, RG, tv, ctx, t_split: float = 4.8):
     ax.plot(RS.frame.time_s, RS.frame.T_e_main_Nm, color=COLOURS[5], label="service braking 40 rad/s²")
     split = RG.frame[RG.frame.time_s >= t_split]
     ax.plot(split.time_s, split.T_e_main_Nm, lw=1.2, **{**GUARD_OFF, "label": "hard braking, guard off"})
-    ax.plot(R0.frame.time_s, R0.frame.T_e_main_Nm, lw=2.0,
-            **series("R", label="hard braking (default, guard on)"))
-    ax.plot(ctx.brk.time_s, -ctx.T_tab, color="0.45", ls=":", lw=1.2,
-            label="$-\\min(T_m, P_m/\\omega_m)$, Table I")
-    ax.plot(ctx.brk.time_s, -ctx.T_reg, color="k", ls="-.", lw=0.8,
-            label="$-\\frac{3}{2}\\frac{P}{2}\\lambda_{dr}^2\\omega_r/R_r$ ($\\omega_e \\geq 0$ bound)")
+    ax.plot(
+        R0.frame.time_s, R0.frame.T_e_main_Nm, lw=2.0, **series("R", label="hard braking (default, guard on)")
+    )
+    ax.plot(
+        ctx.brk.time_s,
+        -ctx.T_tab,
+        color="0.45",
+        ls=":",
+        lw=1.2,
+        label="$-\\min(T_m, P_m/\\omega_m)$, Table I",
+    )
+    ax.plot(
+        ctx.brk.time_s,
+        -ctx.T_reg,
+        color="k",
+        ls="-.",
+        lw=0.8,
+        label="$-\\frac{3}{2}\\frac{P}{2}\\lambda_{dr}^2\\omega_r/R_r$ ($\\omega_e \\geq 0$ bound)",
+    )
     drawn = mark_rows(ax, tv, "3.15", "N m", pos={"regen_torque_peak": (0.01, "above")})
     ax.set_ylim(-440, 440)
     ax.set_title("Fig. 3.15: machine torque with regenerative braking")
@@ -723,6 +863,8 @@ def plot_regen_torque(R0, RS, RG, tv, ctx, t_split: float = 4.8):
 
 def regen_styles() -> list[dict]:
     """Line styles of the regenerative runs: default, thesis coupling, service braking."""
-    return [series("R", label="power coupling (default)"),
-            dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
-            dict(color=COLOURS[5], label="service braking 40 rad/s²")]
+    return [
+        series("R", label="power coupling (default)"),
+        dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+        dict(color=COLOURS[5], label="service braking 40 rad/s²"),
+    ]

@@ -65,8 +65,9 @@ def verdict_table(scenario: str, runs: dict) -> pd.DataFrame:
         c = compare({scenario: res.metrics})
         c = c[(c.scenario == scenario) & (c.metric != "")].set_index("id")
         if out is None:
-            out = pd.DataFrame({"quantity": c.quantity,
-                                "thesis": c.thesis.map(lambda v: f"{v:g}"), "unit": c.unit})
+            out = pd.DataFrame(
+                {"quantity": c.quantity, "thesis": c.thesis.map(lambda v: f"{v:g}"), "unit": c.unit}
+            )
         out[f"ours: {label}"] = c.ours.map(lambda v: f"{v:.4g}")
         out[f"verdict: {label}"] = c.verdict
     return out
@@ -84,13 +85,23 @@ def after_first_swing(res, col: str, t_swing: float = T_SWING):
     return stop[col].mean(), d.std(), hz
 
 
-_PLUG_METRICS = {"t_stop": "t_stop_s", "dur": "braking_duration_s",
-                 "T_peak": "torque_peak_braking_nm", "i_peak": "i_batt_peak_discharge_a",
-                 "i_charge": "i_batt_peak_charge_a", "i_ratio": "i_rated_ratio",
-                 "V_before": "v_batt_before_brake_v", "V_min": "v_batt_min_braking_v",
-                 "V_end": "v_batt_end_v", "soc_start": "soc_start_pct", "soc_end": "soc_end_pct",
-                 "slip0": "slip_initial", "KE": "energy_kinetic_at_brake_j",
-                 "E_loss": "energy_loss_aux_j", "E_load": "energy_load_j"}
+_PLUG_METRICS = {
+    "t_stop": "t_stop_s",
+    "dur": "braking_duration_s",
+    "T_peak": "torque_peak_braking_nm",
+    "i_peak": "i_batt_peak_discharge_a",
+    "i_charge": "i_batt_peak_charge_a",
+    "i_ratio": "i_rated_ratio",
+    "V_before": "v_batt_before_brake_v",
+    "V_min": "v_batt_min_braking_v",
+    "V_end": "v_batt_end_v",
+    "soc_start": "soc_start_pct",
+    "soc_end": "soc_end_pct",
+    "slip0": "slip_initial",
+    "KE": "energy_kinetic_at_brake_j",
+    "E_loss": "energy_loss_aux_j",
+    "E_load": "energy_load_j",
+}
 
 
 def plug_study(P0, PT, PR, tv: pd.DataFrame):
@@ -125,32 +136,56 @@ def plug_study(P0, PT, PR, tv: pd.DataFrame):
     pack_aux = thesis_pack_aux()
     V_oc = BatteryModel(pack_aux).voltage(0.0, 0.0, it_from_soc(pack_aux, mP["soc_start_pct"] / 100))
     (TmP, rippleP, _), (TmR, rippleR, hzR) = (after_first_swing(r, "T_e_aux_Nm") for r in (P0, PR))
-    values.update({
-        "plugT_mismatch": PT.metrics["energy_coupling_mismatch_j"],
-        "plug_dur_pct": 100.0 * (mP["braking_duration_s"]
-                                 / tv.loc["plug_braking_duration", "value"] - 1.0),
-        "plug_I_b": p3.I_b,
-        "plug_I_implied": tv.loc["plug_i_peak", "value"] / tv.loc["plug_i_rated_ratio", "value"],
-        "t_swing": T_SWING, "plug_T_mean": late.T_e_aux_Nm.mean(),
-        "plug_T_mean_pu": -late.T_e_aux_Nm.mean() / p3.T_b, "plug_T_b": p3.T_b,
-        "plug_V_rated_peak": p3.V_phase_peak, "aux_V_rms": p3.V_ll_rms, "aux_f_b": p3.f_b,
-        "aux_omega_b": p3.omega_b, "plug_voltage_ratio": P0.parameters["plug.voltage_ratio"],
-        "aux_V_nom": pack_aux.V_nom, "aux_Q": pack_aux.Q, "plug_V_oc": V_oc,
-        "plug_T_mean_stop": TmP, "plugR_T_mean_stop": TmR, "plug_ripple": rippleP,
-        "plugR_ripple": rippleR, "plugR_ripple_hz": hzR})
+    values.update(
+        {
+            "plugT_mismatch": PT.metrics["energy_coupling_mismatch_j"],
+            "plug_dur_pct": 100.0
+            * (mP["braking_duration_s"] / tv.loc["plug_braking_duration", "value"] - 1.0),
+            "plug_I_b": p3.I_b,
+            "plug_I_implied": tv.loc["plug_i_peak", "value"] / tv.loc["plug_i_rated_ratio", "value"],
+            "t_swing": T_SWING,
+            "plug_T_mean": late.T_e_aux_Nm.mean(),
+            "plug_T_mean_pu": -late.T_e_aux_Nm.mean() / p3.T_b,
+            "plug_T_b": p3.T_b,
+            "plug_V_rated_peak": p3.V_phase_peak,
+            "aux_V_rms": p3.V_ll_rms,
+            "aux_f_b": p3.f_b,
+            "aux_omega_b": p3.omega_b,
+            "plug_voltage_ratio": P0.parameters["plug.voltage_ratio"],
+            "aux_V_nom": pack_aux.V_nom,
+            "aux_Q": pack_aux.Q,
+            "plug_V_oc": V_oc,
+            "plug_T_mean_stop": TmP,
+            "plugR_T_mean_stop": TmR,
+            "plug_ripple": rippleP,
+            "plugR_ripple": rippleR,
+            "plugR_ripple_hz": hzR,
+        }
+    )
     ctx = SimpleNamespace(T_mean_stop=(TmP, TmR), ripple=(rippleP, rippleR))
     return values, ctx
 
 
-_REGEN_METRICS = {"t_stop": "t_stop_s", "dur": "braking_duration_s",
-                  "T_peak": "torque_peak_braking_nm", "i_charge": "i_batt_peak_charge_a",
-                  "i_dis": "i_batt_peak_discharge_a", "V_before": "v_batt_before_brake_v",
-                  "V_max": "v_batt_max_braking_v", "V_min": "v_batt_min_braking_v",
-                  "soc_start": "soc_start_pct", "soc_end": "soc_end_pct",
-                  "slip0": "slip_initial"}
-_REGEN_KJ = {"KE_kJ": "energy_kinetic_at_brake_j", "Eb_kJ": "energy_to_battery_j",
-             "loss_kJ": "energy_loss_main_j", "dl_kJ": "energy_drive_line_j",
-             "load_kJ": "energy_load_j"}
+_REGEN_METRICS = {
+    "t_stop": "t_stop_s",
+    "dur": "braking_duration_s",
+    "T_peak": "torque_peak_braking_nm",
+    "i_charge": "i_batt_peak_charge_a",
+    "i_dis": "i_batt_peak_discharge_a",
+    "V_before": "v_batt_before_brake_v",
+    "V_max": "v_batt_max_braking_v",
+    "V_min": "v_batt_min_braking_v",
+    "soc_start": "soc_start_pct",
+    "soc_end": "soc_end_pct",
+    "slip0": "slip_initial",
+}
+_REGEN_KJ = {
+    "KE_kJ": "energy_kinetic_at_brake_j",
+    "Eb_kJ": "energy_to_battery_j",
+    "loss_kJ": "energy_loss_main_j",
+    "dl_kJ": "energy_drive_line_j",
+    "load_kJ": "energy_load_j",
+}
 
 
 def _trapz(y, x) -> float:
@@ -182,19 +217,24 @@ def regen_study(R0, RT, RS, RG, tv: pd.DataFrame, dur_ws: dict):
         guard's ``lam_star``, ``k_guard``, ``w_m_guard``, ``t_guard_pred``, the braking
         energies and the energies on the bound, for the figures and the tests.
     """
-    from hbrake.machine import DqModel, thesis_table_ii
-    from hbrake.scenarios import build, resolve
-    from hbrake.vehicle import thesis_table_i, vehicle_speed
     from hbrake.battery import thesis_pack_main
     from hbrake.control import regenerative_torque_limit
     from hbrake.derivations_braking import residues
+    from hbrake.machine import DqModel, thesis_table_ii
+    from hbrake.scenarios import build, resolve
+    from hbrake.vehicle import thesis_table_i, vehicle_speed
 
     p50 = thesis_table_ii()
     m0, mt, ms, mg = R0.metrics, RT.metrics, RS.metrics, RG.metrics
     tab1 = thesis_table_i()
-    v = {"decel_default": R0.parameters["foc.decel_cmd"],
-         "decel_service": RS.parameters["foc.decel_cmd"], "T_max": tab1.T_m,
-         "T_max_neg": -tab1.T_m, "P_max_kW": 1e-3 * tab1.P_m, "soc0_regen": R0.parameters["foc.soc0"]}
+    v = {
+        "decel_default": R0.parameters["foc.decel_cmd"],
+        "decel_service": RS.parameters["foc.decel_cmd"],
+        "T_max": tab1.T_m,
+        "T_max_neg": -tab1.T_m,
+        "P_max_kW": 1e-3 * tab1.P_m,
+        "soc0_regen": R0.parameters["foc.soc0"],
+    }
     for key, m in (("rg", m0), ("rgT", mt), ("rgS", ms), ("rgG", mg)):
         v.update({f"{key}_{k}": m[name] for k, name in _REGEN_METRICS.items()})
         v[f"{key}_p_charge_kW"] = 1e-3 * m["p_batt_peak_charge_w"]
@@ -207,24 +247,36 @@ def regen_study(R0, RT, RS, RG, tv: pd.DataFrame, dur_ws: dict):
     # the omega_e >= 0 bound with the flux reference: slope k (N m per rad/s of shaft speed),
     # and the shaft speed below which it is tighter than T_max
     sys_r = build("regen", resolve("regen"))
-    lam_star = sys_r.main.lambda_dr_star
+    main, veh = sys_r.main, sys_r.vehicle
+    assert main is not None and veh is not None  # the regen scenario has both
+    lam_star = main.lambda_dr_star
     k_guard = regenerative_torque_limit(lam_star, p50.P / 2, p50.P, p50.R_r)
     w_m_guard = R0.parameters["foc.T_max"] / k_guard
-    v.update({"lam_star": lam_star, "k_guard": k_guard, "w_m_guard": w_m_guard,
-              "v_guard_kmh": 3.6 * vehicle_speed(tab1, w_m_guard)})
+    v.update(
+        {
+            "lam_star": lam_star,
+            "k_guard": k_guard,
+            "w_m_guard": w_m_guard,
+            "v_guard_kmh": 3.6 * vehicle_speed(tab1, w_m_guard),
+        }
+    )
     # below w_m_guard: (J_m + eta J_w') d omega_m/dt = -k omega_m - eta T_L (eq. ch3-guard-decay)
-    veh = sys_r.vehicle
-    J_eq = sys_r.main.machine.J + veh.eta_dr * veh.J_shaft
+    J_eq = main.machine.J + veh.eta_dr * veh.J_shaft
     T_L0 = veh.r_eff * veh.F_roll_flat / veh.g_dr
     tau_guard = J_eq / k_guard
     c_guard = veh.eta_dr * T_L0 / k_guard
-    t_guard_pred = tau_guard * math.log((w_m_guard + c_guard)
-                                        / (R0.parameters["foc.omega_stop"] + c_guard))
-    v.update({"J_eq": J_eq, "T_L0": T_L0, "eta_dr": veh.eta_dr, "tau_guard": tau_guard,
-              "t_guard_pred": t_guard_pred})
+    t_guard_pred = tau_guard * math.log((w_m_guard + c_guard) / (R0.parameters["foc.omega_stop"] + c_guard))
+    v.update(
+        {
+            "J_eq": J_eq,
+            "T_L0": T_L0,
+            "eta_dr": veh.eta_dr,
+            "tau_guard": tau_guard,
+            "t_guard_pred": t_guard_pred,
+        }
+    )
     for i, w in enumerate(WS):
-        v.update({f"ws_{i}": w, f"dur_ws_{i}": dur_ws[w],
-                  f"v_ws_{i}_kmh": 3.6 * vehicle_speed(tab1, w)})
+        v.update({f"ws_{i}": w, f"dur_ws_{i}": dur_ws[w], f"v_ws_{i}_kmh": 3.6 * vehicle_speed(tab1, w)})
     # RMF speed (Fig. 3.14): the field at rest (guard on), reversed (guard off)
     f, fg = R0.frame, RG.frame
     brk, brkG = braking_window(f, m0), braking_window(fg, mg)
@@ -235,34 +287,50 @@ def regen_study(R0, RT, RS, RG, tv: pd.DataFrame, dur_ws: dict):
     i_lim = brk.i_qs_main_A.min()
     w_sl_lim = float(p50.R_r / p50.L_r * i_lim / brk.i_ds_main_A.mean())
     late = brk[brk.time_s > m0["t_brake_s"] + SL_FROM]
-    sl_dev = np.max(np.abs((late.omega_e_main_rad_s - late.omega_r_elec_rad_s)
-                           / w_sl_model[late.index] - 1.0))
-    v.update({"w_sl_lim": w_sl_lim, "t_we0": t0, "w_r_we0": at_rest.omega_r_elec_rad_s.iloc[0],
-              "we_rest": WE_REST, "t_we_neg": we_neg.time_s.iloc[0],
-              "rgG_we_min": brkG.omega_e_main_rad_s.min(),
-              "rgG_plug_dur": mg["t_stop_s"] - we_neg.time_s.iloc[0],
-              "rg_guard_dur": m0["t_stop_s"] - t0, "i_qs_lim": i_lim,
-              "i_ds_ref": brk.i_ds_main_A.mean(), "sl_from": SL_FROM, "w_sl_tol_pct": 100 * SL_TOL})
+    sl_dev = np.max(
+        np.abs((late.omega_e_main_rad_s - late.omega_r_elec_rad_s) / w_sl_model[late.index] - 1.0)
+    )
+    v.update(
+        {
+            "w_sl_lim": w_sl_lim,
+            "t_we0": t0,
+            "w_r_we0": at_rest.omega_r_elec_rad_s.iloc[0],
+            "we_rest": WE_REST,
+            "t_we_neg": we_neg.time_s.iloc[0],
+            "rgG_we_min": brkG.omega_e_main_rad_s.min(),
+            "rgG_plug_dur": mg["t_stop_s"] - we_neg.time_s.iloc[0],
+            "rg_guard_dur": m0["t_stop_s"] - t0,
+            "i_qs_lim": i_lim,
+            "i_ds_ref": brk.i_ds_main_A.mean(),
+            "sl_from": SL_FROM,
+            "w_sl_tol_pct": 100 * SL_TOL,
+        }
+    )
     # the controller's limits along the default run (Fig. 3.15)
     lim = R0.parameters
     T_tab = np.minimum(lim["foc.T_max"], lim["foc.P_max"] / brk.omega_m_rad_s.abs().clip(lower=1e-9))
-    T_reg = np.array([regenerative_torque_limit(lam_star, w, p50.P, p50.R_r)
-                      for w in brk.omega_r_elec_rad_s])
+    T_reg = np.array([regenerative_torque_limit(lam_star, w, p50.P, p50.R_r) for w in brk.omega_r_elec_rad_s])
     for key, res in (("rg", R0), ("rgS", RS)):
         b = braking_window(res.frame, res.metrics)
         v[f"{key}_neg_power_pct"] = 100.0 * np.mean(b.p_batt_W < 0)
     # energy returned vs copper losses at the torque limit (FOC: i_qr = -L_m/L_r i_qs, i_dr = 0)
-    P_cu_lim = DqModel(p50).copper_loss(i_lim, brk.i_ds_main_A.mean(),
-                                        -p50.L_m / p50.L_r * i_lim, 0.0)
+    P_cu_lim = DqModel(p50).copper_loss(i_lim, brk.i_ds_main_A.mean(), -p50.L_m / p50.L_r * i_lim, 0.0)
     T_lim = R0.parameters["foc.T_max"]
-    w_be = P_cu_lim / T_lim                       # T omega_m = P_cu: break-even speed
+    w_be = P_cu_lim / T_lim  # T omega_m = P_cu: break-even speed
     after = brk[brk.p_batt_W > 0]
-    v.update({"P_cu_lim_kW": 1e-3 * P_cu_lim,
-              "P_mech_peak_kW": 1e-3 * np.max(-brk.T_e_main_Nm * brk.omega_m_rad_s),
-              "w_corner": R0.parameters["foc.P_max"] / T_lim, "w_be": w_be,
-              "R_s_main": p50.R_s, "R_r_main": p50.R_r,
-              "v_be_kmh": 3.6 * vehicle_speed(tab1, w_be), "t_p_cross": after.time_s.iloc[0],
-              "w_p_cross": after.omega_m_rad_s.iloc[0]})
+    v.update(
+        {
+            "P_cu_lim_kW": 1e-3 * P_cu_lim,
+            "P_mech_peak_kW": 1e-3 * np.max(-brk.T_e_main_Nm * brk.omega_m_rad_s),
+            "w_corner": R0.parameters["foc.P_max"] / T_lim,
+            "w_be": w_be,
+            "R_s_main": p50.R_s,
+            "R_r_main": p50.R_r,
+            "v_be_kmh": 3.6 * vehicle_speed(tab1, w_be),
+            "t_p_cross": after.time_s.iloc[0],
+            "w_p_cross": after.omega_m_rad_s.iloc[0],
+        }
+    )
 
     def braking_energies(res):
         b = braking_window(res.frame, res.metrics)
@@ -270,38 +338,68 @@ def regen_study(R0, RT, RS, RG, tv: pd.DataFrame, dur_ws: dict):
 
     Eb0, Em0 = braking_energies(R0)
     EbT, EmT = braking_energies(RT)
-    g = brk[brk.time_s >= t0]                     # DC braking on the bound
+    g = brk[brk.time_s >= t0]  # DC braking on the bound
     E_in_g = _trapz(g.p_in_main_W, g.time_s)
-    E_cus_g = _trapz(1.5 * p50.R_s * (g.i_qs_main_A ** 2 + g.i_ds_main_A ** 2), g.time_s)
+    E_cus_g = _trapz(1.5 * p50.R_s * (g.i_qs_main_A**2 + g.i_ds_main_A**2), g.time_s)
     E_to_batt_g = -_trapz(g.p_batt_W, g.time_s)
     gp = brkG[brkG.time_s >= we_neg.time_s.iloc[0]]
     E_to_batt_plugG = -_trapz(gp.p_batt_W, gp.time_s)
     v_t0 = brk.v_batt_V[brk.time_s <= t0].iloc[-1]
     pack = thesis_pack_main()
-    E_thesis_soc = (tv.loc["regen_soc_change", "value"] / 100 * pack.Q * 3600
-                    * m0["v_batt_before_brake_v"])
+    E_thesis_soc = tv.loc["regen_soc_change", "value"] / 100 * pack.Q * 3600 * m0["v_batt_before_brake_v"]
     vs = np.hypot(R0.frame.v_qs_main_V, R0.frame.v_ds_main_V)
     k_max = int(np.nanargmax(vs))
-    res_q, res_d = residues(p50, brk.omega_e_main_rad_s.to_numpy(), brk.i_qs_main_A.to_numpy(),
-                            brk.i_ds_main_A.to_numpy())
-    v.update({
-        "rgT_created_kJ": 1e-3 * (EbT - EmT), "cus_tol_pct": 100.0 * CUS_TOL,
-        "rg_E_guard_kJ": 1e-3 * E_to_batt_g,
-        "rg_E_pre_kJ": 1e-3 * (m0["energy_to_battery_j"] - E_to_batt_g),
-        "rgG_E_plug_kJ": 1e-3 * E_to_batt_plugG, "rg_V_t0": v_t0,
-        "rg_V_cut": brk.v_batt_V.iloc[-1],
-        "rgT_Eb_over_KE": mt["energy_to_battery_j"] / mt["energy_kinetic_at_brake_j"],
-        "rgT_i_vs_thesis_pct": 100 * (mt["i_batt_peak_charge_a"]
-                                      / tv.loc["regen_i_peak_4_5", "value"] - 1.0),
-        "main_Q": pack.Q, "E_thesis_soc_kJ": 1e-3 * E_thesis_soc,
-        "E_thesis_soc_over_KE": E_thesis_soc / m0["energy_kinetic_at_brake_j"],
-        "vs_max": vs[k_max], "vs_max_t": R0.frame.time_s.iloc[k_max],
-        "vdc_limit": R0.frame.v_batt_V.iloc[k_max] / math.sqrt(3.0),
-        "res_q_V": res_q, "res_d_V": res_d, "V_rated_main": p50.V_phase_peak})
+    res_q, res_d = residues(
+        p50, brk.omega_e_main_rad_s.to_numpy(), brk.i_qs_main_A.to_numpy(), brk.i_ds_main_A.to_numpy()
+    )
+    v.update(
+        {
+            "rgT_created_kJ": 1e-3 * (EbT - EmT),
+            "cus_tol_pct": 100.0 * CUS_TOL,
+            "rg_E_guard_kJ": 1e-3 * E_to_batt_g,
+            "rg_E_pre_kJ": 1e-3 * (m0["energy_to_battery_j"] - E_to_batt_g),
+            "rgG_E_plug_kJ": 1e-3 * E_to_batt_plugG,
+            "rg_V_t0": v_t0,
+            "rg_V_cut": brk.v_batt_V.iloc[-1],
+            "rgT_Eb_over_KE": mt["energy_to_battery_j"] / mt["energy_kinetic_at_brake_j"],
+            "rgT_i_vs_thesis_pct": 100
+            * (mt["i_batt_peak_charge_a"] / tv.loc["regen_i_peak_4_5", "value"] - 1.0),
+            "main_Q": pack.Q,
+            "E_thesis_soc_kJ": 1e-3 * E_thesis_soc,
+            "E_thesis_soc_over_KE": E_thesis_soc / m0["energy_kinetic_at_brake_j"],
+            "vs_max": vs[k_max],
+            "vs_max_t": R0.frame.time_s.iloc[k_max],
+            "vdc_limit": R0.frame.v_batt_V.iloc[k_max] / math.sqrt(3.0),
+            "res_q_V": res_q,
+            "res_d_V": res_d,
+            "V_rated_main": p50.V_phase_peak,
+        }
+    )
     ctx = SimpleNamespace(
-        brk=brk, brkG=brkG, at_rest=at_rest, we_neg=we_neg, t0=t0, w_sl_model=w_sl_model,
-        sl_dev=sl_dev, T_tab=T_tab, T_reg=T_reg, lam_star=lam_star, k_guard=k_guard,
-        w_m_guard=w_m_guard, t_guard_pred=t_guard_pred, P_cu_lim=P_cu_lim, w_be=w_be,
-        after=after, Eb0=Eb0, Em0=Em0, EbT=EbT, EmT=EmT, E_in_g=E_in_g, E_cus_g=E_cus_g,
-        E_to_batt_g=E_to_batt_g, E_to_batt_plugG=E_to_batt_plugG, v_t0=v_t0)
+        brk=brk,
+        brkG=brkG,
+        at_rest=at_rest,
+        we_neg=we_neg,
+        t0=t0,
+        w_sl_model=w_sl_model,
+        sl_dev=sl_dev,
+        T_tab=T_tab,
+        T_reg=T_reg,
+        lam_star=lam_star,
+        k_guard=k_guard,
+        w_m_guard=w_m_guard,
+        t_guard_pred=t_guard_pred,
+        P_cu_lim=P_cu_lim,
+        w_be=w_be,
+        after=after,
+        Eb0=Eb0,
+        Em0=Em0,
+        EbT=EbT,
+        EmT=EmT,
+        E_in_g=E_in_g,
+        E_cus_g=E_cus_g,
+        E_to_batt_g=E_to_batt_g,
+        E_to_batt_plugG=E_to_batt_plugG,
+        v_t0=v_t0,
+    )
     return v, ctx

@@ -31,14 +31,22 @@ def table_i(veh) -> pd.DataFrame:
         Index parameter; columns symbol, value (formatted ``:g``), unit.
     """
     table = pd.DataFrame(
-        [("curb weight", "m_v", veh.m_v, "kg"), ("drag coefficient", "C_d", veh.C_d, "–"),
-         ("frontal area", "A_f", veh.A_f, "m²"), ("rolling resistance", "f_r", veh.f_r, "–"),
-         ("tyre radius", "r_w", veh.r_w, "m"), ("gear ratio", "g_dr", veh.g_dr, "–"),
-         ("drive-line efficiency", "η_dr", veh.eta_dr, "–"), ("road slip", "s_x", veh.s_x, "–"),
-         ("friction coefficient", "μ_s0", veh.mu_s0, "–"), ("max power", "P_m", veh.P_m, "W"),
-         ("max torque", "T_m", veh.T_m, "N·m"),
-         ("air density (not in thesis)", "ρ", veh.rho, "kg/m³")],
-        columns=["parameter", "symbol", "value", "unit"]).set_index("parameter")
+        [
+            ("curb weight", "m_v", veh.m_v, "kg"),
+            ("drag coefficient", "C_d", veh.C_d, "–"),
+            ("frontal area", "A_f", veh.A_f, "m²"),
+            ("rolling resistance", "f_r", veh.f_r, "–"),
+            ("tyre radius", "r_w", veh.r_w, "m"),
+            ("gear ratio", "g_dr", veh.g_dr, "–"),
+            ("drive-line efficiency", "η_dr", veh.eta_dr, "–"),
+            ("road slip", "s_x", veh.s_x, "–"),
+            ("friction coefficient", "μ_s0", veh.mu_s0, "–"),
+            ("max power", "P_m", veh.P_m, "W"),
+            ("max torque", "T_m", veh.T_m, "N·m"),
+            ("air density (not in thesis)", "ρ", veh.rho, "kg/m³"),
+        ],
+        columns=["parameter", "symbol", "value", "unit"],
+    ).set_index("parameter")
     table["value"] = table["value"].map(lambda v: f"{v:g}")
     return table
 
@@ -65,12 +73,21 @@ def vehicle_values(veh, p3, p50) -> dict:
     w_m_sync = p3.omega_sync_mech
     V_sync = vehicle_speed(veh, w_m_sync)
     F_roll = veh.F_roll_flat
-    F_aero = veh.k_aero * V_sync ** 2
+    F_aero = veh.k_aero * V_sync**2
     return {
-        "m_P": int(p3.P), "m_f_b": p3.f_b, "veh_rho": veh.rho, "veh_r_eff": veh.r_eff,
-        "veh_J_shaft": veh.J_shaft, "veh_w_b_mech": veh.omega_b_mech, "J_aux": p3.J,
-        "J_main": p50.J, "veh_w_m_sync": w_m_sync, "veh_V_sync": V_sync,
-        "veh_V_sync_kmh": 3.6 * V_sync, "veh_F_roll": F_roll, "veh_F_aero": F_aero,
+        "m_P": int(p3.P),
+        "m_f_b": p3.f_b,
+        "veh_rho": veh.rho,
+        "veh_r_eff": veh.r_eff,
+        "veh_J_shaft": veh.J_shaft,
+        "veh_w_b_mech": veh.omega_b_mech,
+        "J_aux": p3.J,
+        "J_main": p50.J,
+        "veh_w_m_sync": w_m_sync,
+        "veh_V_sync": V_sync,
+        "veh_V_sync_kmh": 3.6 * V_sync,
+        "veh_F_roll": F_roll,
+        "veh_F_aero": F_aero,
         "veh_aero_pct": 100.0 * F_aero / F_roll,
         "veh_T_L_sync": veh.r_eff * road_load_force(veh, V_sync, smooth=False) / veh.g_dr,
     }
@@ -79,11 +96,18 @@ def vehicle_values(veh, p3, p50) -> dict:
 def machine_table(*machines) -> pd.DataFrame:
     """Tables II–III and the quantities derived from them, one column per machine."""
     rows = {
-        "V_ll rms (V)": lambda p: p.V_ll_rms, "poles P": lambda p: p.P,
-        "R_s (Ω)": lambda p: p.R_s, "R_r (Ω)": lambda p: p.R_r,
-        "X_ls (Ω)": lambda p: p.X_ls, "X_lr (Ω)": lambda p: p.X_lr, "X_m (Ω)": lambda p: p.X_m,
-        "f_b (Hz)": lambda p: p.f_b, "T_b (N·m)": lambda p: p.T_b, "I_b (A)": lambda p: p.I_b,
-        "X_ml, eq. 2.39 (Ω)": lambda p: p.X_ml, "L_m (mH)": lambda p: 1e3 * p.L_m,
+        "V_ll rms (V)": lambda p: p.V_ll_rms,
+        "poles P": lambda p: p.P,
+        "R_s (Ω)": lambda p: p.R_s,
+        "R_r (Ω)": lambda p: p.R_r,
+        "X_ls (Ω)": lambda p: p.X_ls,
+        "X_lr (Ω)": lambda p: p.X_lr,
+        "X_m (Ω)": lambda p: p.X_m,
+        "f_b (Hz)": lambda p: p.f_b,
+        "T_b (N·m)": lambda p: p.T_b,
+        "I_b (A)": lambda p: p.I_b,
+        "X_ml, eq. 2.39 (Ω)": lambda p: p.X_ml,
+        "L_m (mH)": lambda p: 1e3 * p.L_m,
         "rotor time constant L_r/R_r (s)": lambda p: p.tau_r,
         "rated v_qs = phase peak (V)": lambda p: p.V_phase_peak,
         "ω_b = 2π f_b (rad/s)": lambda p: p.omega_b,
@@ -94,7 +118,7 @@ def machine_table(*machines) -> pd.DataFrame:
 
 # --- torque-slip (Fig. 2.10) -----------------------------------------------------------------
 SLIP_GRID = np.linspace(-1.0, 2.0, 601)
-SLIP_GRID = SLIP_GRID[np.abs(SLIP_GRID) > 1e-9]       # T(s = 0) is 0; eq. 2.20 divides by s
+SLIP_GRID = SLIP_GRID[np.abs(SLIP_GRID) > 1e-9]  # T(s = 0) is 0; eq. 2.20 divides by s
 """The slips of the torque–slip figure (s = 0 left out)."""
 
 
@@ -137,8 +161,9 @@ def _extremum(p, f, lo, hi):
     """Slip and torque of the extremum of f(p, V1, s) on (lo, hi) at rated voltage."""
     V1 = p.V_ll_rms / math.sqrt(3.0)
     sign = 1.0 if hi > 0 else -1.0
-    r = minimize_scalar(lambda s: -sign * f(p, V1, s), bounds=(lo, hi), method="bounded",
-                        options={"xatol": 1e-10})
+    r = minimize_scalar(
+        lambda s: -sign * f(p, V1, s), bounds=(lo, hi), method="bounded", options={"xatol": 1e-10}
+    )
     return r.x, f(p, V1, r.x)
 
 
@@ -171,15 +196,24 @@ def torque_slip_values(machines: dict) -> tuple[dict, dict, list[str]]:
         s_bd2, T_bd2 = _extremum(p, torque_approx_circuit, 1e-4, 1.0)
         s_g, T_g = _extremum(p, _exact_torque, -1.0, -1e-4)
         V1 = p.V_ll_rms / math.sqrt(3.0)
-        values.update({
-            f"{key}_s_bd": s_bd, f"{key}_T_bd": T_bd, f"{key}_s_bd_220": s_bd2,
-            f"{key}_T_bd_220": T_bd2, f"{key}_T_gen": T_g, f"{key}_s_gen": s_g,
-            f"{key}_T_start": _exact_torque(p, V1, 1.0),
-            f"{key}_T_start_220": torque_approx_circuit(p, V1, 1.0),
-            f"{key}_bd_err_pct": 100.0 * (T_bd2 / T_bd - 1.0)})
-        lines.append(f"{p.name}: breakdown (exact) {T_bd:.2f} N m at s = {s_bd:.4f}; eq. 2.20 "
-                     f"{T_bd2:.2f} N m at s = {s_bd2:.4f}; generating peak {T_g:.2f} N m at "
-                     f"s = {s_g:.4f}")
+        values.update(
+            {
+                f"{key}_s_bd": s_bd,
+                f"{key}_T_bd": T_bd,
+                f"{key}_s_bd_220": s_bd2,
+                f"{key}_T_bd_220": T_bd2,
+                f"{key}_T_gen": T_g,
+                f"{key}_s_gen": s_g,
+                f"{key}_T_start": _exact_torque(p, V1, 1.0),
+                f"{key}_T_start_220": torque_approx_circuit(p, V1, 1.0),
+                f"{key}_bd_err_pct": 100.0 * (T_bd2 / T_bd - 1.0),
+            }
+        )
+        lines.append(
+            f"{p.name}: breakdown (exact) {T_bd:.2f} N m at s = {s_bd:.4f}; eq. 2.20 "
+            f"{T_bd2:.2f} N m at s = {s_bd2:.4f}; generating peak {T_g:.2f} N m at "
+            f"s = {s_g:.4f}"
+        )
     return values, curves, lines
 
 
@@ -207,10 +241,12 @@ def _free_acceleration(p, v_qs, t_end, rtol=1e-9):
 def inertia_for(p, t_target: float, v_qs: float) -> float:
     """The inertia (kg m^2) for which the free-running machine reaches 99 % of the field
     speed (``CRIT[1]``) at ``t_target`` with ``v_qs``; searched in (0.5 J, 2.5 J)."""
+
     def f(J):
         t_end = 4.0 * t_target
         sol = _free_acceleration(dataclasses.replace(p, J=J), v_qs, t_end, rtol=1e-7)
         return _crossing(sol, CRIT[1] * p.omega_b, np.linspace(0.0, t_end, 8001)) - t_target
+
     return brentq(f, 0.5 * p.J, 2.5 * p.J, xtol=1e-5)
 
 
@@ -219,10 +255,10 @@ class FreeAcceleration:
     """The free-acceleration study: the runs for the figure and the glued values."""
 
     t_grid: np.ndarray
-    cases: dict          # case name ("thesis", "rated") to v_qs (V)
-    runs: dict           # case name to (omega_r, T_e) on t_grid
-    values: dict         # glue values
-    lines: list          # printed summary
+    cases: dict  # case name ("thesis", "rated") to v_qs (V)
+    runs: dict  # case name to (omega_r, T_e) on t_grid
+    values: dict  # glue values
+    lines: list  # printed summary
 
 
 def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAcceleration:
@@ -253,11 +289,19 @@ def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAccelerati
     T_THESIS = float(tv.loc["fa_t_rated_speed", "value"])
     cases = {"thesis": V_THESIS, "rated": p.V_phase_peak}
     values = {
-        "v_ds_thesis": tv.loc["fa_v_ds", "value"], "w_rmf_thesis": tv.loc["fa_omega_rmf", "value"],
-        "T_sync_thesis": tv.loc["fa_torque_at_sync", "value"], "v_thesis": V_THESIS,
-        "v_rated": p.V_phase_peak, "v_ll_aux": p.V_ll_rms, "fa_pct_lo": 100.0 * CRIT[0],
-        "fa_pct_hi": 100.0 * CRIT[1], "v_ratio": V_THESIS / p.V_phase_peak, "w_rmf": p.omega_b,
-        "t_end": t_end, "t_thesis": T_THESIS}
+        "v_ds_thesis": tv.loc["fa_v_ds", "value"],
+        "w_rmf_thesis": tv.loc["fa_omega_rmf", "value"],
+        "T_sync_thesis": tv.loc["fa_torque_at_sync", "value"],
+        "v_thesis": V_THESIS,
+        "v_rated": p.V_phase_peak,
+        "v_ll_aux": p.V_ll_rms,
+        "fa_pct_lo": 100.0 * CRIT[0],
+        "fa_pct_hi": 100.0 * CRIT[1],
+        "v_ratio": V_THESIS / p.V_phase_peak,
+        "w_rmf": p.omega_b,
+        "t_end": t_end,
+        "t_thesis": T_THESIS,
+    }
     m = DqModel(p)
     t_grid = np.linspace(0.0, t_end, 8001)
     runs, lines = {}, []
@@ -269,19 +313,27 @@ def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAccelerati
         runs[key] = (y[4], T_e)
         t95 = _crossing(sol, CRIT[0] * p.omega_b, t_grid)
         t99 = free_acceleration_metrics(t_end=1.0, v_qs=v)["t_rated_speed_s"]
-        values.update({
-            f"fa_{key}_t95": rounded(t95, 4), f"fa_{key}_t99": rounded(t99, 4),
-            f"fa_{key}_w_end": (float(sol.y[4, -1]), 7), f"fa_{key}_T_peak": rounded(T_e.max(), 4),
-            f"fa_{key}_T_peak_pu": rounded(T_e.max() / p.T_b, 4),
-            f"fa_{key}_i_peak": rounded(np.max(np.hypot(i[0], i[1])), 4)})
-        lines.append(f"v_qs = {v:6.1f} V: {100 * CRIT[0]:.0f} % of {p.omega_b:.0f} rad/s at "
-                     f"t = {t95:.4f} s, {100 * CRIT[1]:.0f} % at {t99:.4f} s; peak torque "
-                     f"{T_e.max():.1f} N m; omega_r({t_end} s) = {sol.y[4, -1]:.3f} rad/s")
+        values.update(
+            {
+                f"fa_{key}_t95": rounded(t95, 4),
+                f"fa_{key}_t99": rounded(t99, 4),
+                f"fa_{key}_w_end": (float(sol.y[4, -1]), 7),
+                f"fa_{key}_T_peak": rounded(T_e.max(), 4),
+                f"fa_{key}_T_peak_pu": rounded(T_e.max() / p.T_b, 4),
+                f"fa_{key}_i_peak": rounded(np.max(np.hypot(i[0], i[1])), 4),
+            }
+        )
+        lines.append(
+            f"v_qs = {v:6.1f} V: {100 * CRIT[0]:.0f} % of {p.omega_b:.0f} rad/s at "
+            f"t = {t95:.4f} s, {100 * CRIT[1]:.0f} % at {t99:.4f} s; peak torque "
+            f"{T_e.max():.1f} N m; omega_r({t_end} s) = {sol.y[4, -1]:.3f} rad/s"
+        )
     for key, v in cases.items():
         J_need = inertia_for(p, T_THESIS, v)
         values[f"fa_{key}_J_need"] = rounded(J_need, 3)
-        lines.append(f"v_qs = {v:6.1f} V: J = {J_need:.3f} kg m^2 reaches "
-                     f"{100 * CRIT[1]:.0f} % at t = {T_THESIS} s")
+        lines.append(
+            f"v_qs = {v:6.1f} V: J = {J_need:.3f} kg m^2 reaches {100 * CRIT[1]:.0f} % at t = {T_THESIS} s"
+        )
     return FreeAcceleration(t_grid, cases, runs, values, lines)
 
 
@@ -300,10 +352,13 @@ def polarisation_values(pack, soc: float) -> dict:
 
     it_r = (1.0 - soc) * pack.Q
     bm = BatteryModel(pack)
-    return {"soc_regen": 100.0 * soc,
-            "pol_printed": rounded(pack.K * pack.Q / (it_r - 0.1 * pack.Q), 5),
-            "pol_corrected": rounded(pack.K * pack.Q / (it_r + 0.1 * pack.Q), 5),
-            "V_rest": bm.voltage(0.0, 0.0, it_r), "V_chg": bm.voltage(-50.0, -50.0, it_r)}
+    return {
+        "soc_regen": 100.0 * soc,
+        "pol_printed": rounded(pack.K * pack.Q / (it_r - 0.1 * pack.Q), 5),
+        "pol_corrected": rounded(pack.K * pack.Q / (it_r + 0.1 * pack.Q), 5),
+        "V_rest": bm.voltage(0.0, 0.0, it_r),
+        "V_chg": bm.voltage(-50.0, -50.0, it_r),
+    }
 
 
 RATES = (0.5, 1.0, 2.0)
@@ -336,8 +391,19 @@ def discharge_values(cell, rates=RATES) -> dict:
 
 def pack_table(*batteries) -> pd.DataFrame:
     """The parameters of the cell and the packs, one column per battery."""
+
     def row(b):
-        return {"V_nom (V)": b.V_nom, "Q (Ah)": b.Q, "N_s": b.N_series, "N_p": b.N_parallel,
-                "E_0 (V)": b.E_0, "R (Ω)": b.R, "K (V/Ah)": b.K, "A (V)": b.A,
-                "B (1/Ah)": b.B, "response time (s)": b.tau}
+        return {
+            "V_nom (V)": b.V_nom,
+            "Q (Ah)": b.Q,
+            "N_s": b.N_series,
+            "N_p": b.N_parallel,
+            "E_0 (V)": b.E_0,
+            "R (Ω)": b.R,
+            "K (V/Ah)": b.K,
+            "A (V)": b.A,
+            "B (1/Ah)": b.B,
+            "response time (s)": b.tau,
+        }
+
     return pd.DataFrame({b.name: {k: f"{v:.6g}" for k, v in row(b).items()} for b in batteries})

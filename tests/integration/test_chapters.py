@@ -43,7 +43,7 @@ def test_package_equals_the_derived_dq_model():
     dm.check_dq_model((p3, p50), n_points=20)
     dm.check_package_torque((p3, p50), n=20)
     right, printed = dm.locked_rotor_i_ds(p3)
-    assert abs(printed) > 2 * abs(right)     # the printed eq. 2.41 is a different machine
+    assert abs(printed) > 2 * abs(right)  # the printed eq. 2.41 is a different machine
 
 
 def test_free_acceleration_uses_the_package_metric(tvi):
@@ -67,7 +67,7 @@ def test_packs_discharge_like_the_cell():
     cell, main, aux = thesis_cell(), thesis_pack_main(), thesis_pack_aux()
     fig, worst = plotting.plot_pack_discharge(cell, (main, aux))
     plt.close(fig)
-    assert worst < 1e-3                      # interpolation error only
+    assert worst < 1e-3  # interpolation error only
 
 
 # --- chapter 3: plug braking ----------------------------------------------------------------
@@ -116,11 +116,11 @@ def test_regen_duration_and_guard(regen, tvi):
     lb = tvi.loc["regen_braking_duration_lb", "value"]
     assert m0["braking_duration_s"] > lb > mg["braking_duration_s"]
     assert dur_ws[0.1] > m0["braking_duration_s"] > dur_ws[2.0] > lb > dur_ws[5.0] > dur_ws[10.0]
-    assert abs(m0["t_stop_s"] - RT.metrics["t_stop_s"]) < 1e-6      # coupling: no mechanics
+    assert abs(m0["t_stop_s"] - RT.metrics["t_stop_s"]) < 1e-6  # coupling: no mechanics
     lhs = m0["energy_kinetic_at_brake_j"] - m0["energy_to_battery_j"]
     rhs = m0["energy_loss_main_j"] + m0["energy_drive_line_j"] + m0["energy_load_j"]
     assert abs(lhs - rhs) < 1e-3 * lhs
-    assert abs(c.t_guard_pred / (m0["t_stop_s"] - c.t0) - 1.0) < 0.03   # eq. ch3-guard-decay
+    assert abs(c.t_guard_pred / (m0["t_stop_s"] - c.t0) - 1.0) < 0.03  # eq. ch3-guard-decay
 
 
 def test_regen_field_at_rest_and_plugging(regen):
@@ -133,8 +133,12 @@ def test_regen_field_at_rest_and_plugging(regen):
     assert abs(c.we_neg.time_s.iloc[0] - t0) <= 2e-3 and (c.we_neg.slip_main > 1.0).all()
     assert len(c.we_neg) == len(brkG[brkG.time_s >= c.we_neg.time_s.iloc[0]])
     f, fg = R0.frame, RG.frame
-    assert np.allclose(f.omega_m_rad_s[f.time_s < t0 - 2e-3].to_numpy(),
-                       fg.omega_m_rad_s[fg.time_s < t0 - 2e-3].to_numpy(), rtol=0.0, atol=1e-6)
+    assert np.allclose(
+        f.omega_m_rad_s[f.time_s < t0 - 2e-3].to_numpy(),
+        fg.omega_m_rad_s[fg.time_s < t0 - 2e-3].to_numpy(),
+        rtol=0.0,
+        atol=1e-6,
+    )
     assert abs(c.at_rest.omega_r_elec_rad_s.iloc[0] / -values["w_sl_lim"] - 1.0) < 0.01
     assert abs(c.at_rest.omega_m_rad_s.iloc[0] / c.w_m_guard - 1.0) < 0.01
     assert c.sl_dev < sb.SL_TOL
@@ -160,7 +164,7 @@ def test_regen_battery_voltage_rises_and_energy(regen):
         assert after.v_batt_V.max() > m["v_batt_before_brake_v"] and (f.v_batt_V > 0).all()
     assert abs(c.after.omega_m_rad_s.iloc[0] / c.w_be - 1.0) < 0.02
     assert abs(c.Eb0 - m0["energy_to_battery_j"]) < 2e-3 * abs(m0["energy_to_battery_j"])
-    assert abs(c.Eb0 - c.Em0) < 1e-9 * abs(c.Em0)       # power coupling: battery = machine
+    assert abs(c.Eb0 - c.Em0) < 1e-9 * abs(c.Em0)  # power coupling: battery = machine
     created = c.EbT - c.EmT
     assert abs(mt["energy_coupling_mismatch_braking_j"] + created) < 2e-3 * abs(created)
     assert mt["energy_coupling_mismatch_j"] - mt["energy_coupling_mismatch_braking_j"] > 0.0

@@ -23,14 +23,16 @@ def _close():
 
 
 def _rows(figure="9.9"):
-    return pd.DataFrame([
-        {"id": "x_level", "figure": figure, "value": -500.0, "unit": "N m", "reading": "peak"},
-        {"id": "x_time", "figure": figure, "value": 0.34, "unit": "s", "reading": "crossing_time"},
-        {"id": "x_lb", "figure": figure, "value": 3.0, "unit": "s", "reading": "lower_bound"},
-        {"id": "x_change", "figure": figure, "value": -0.05, "unit": "%", "reading": "change"},
-        {"id": "x_other", "figure": figure, "value": 200.0, "unit": "A", "reading": "peak"},
-        {"id": "y", "figure": "1.1", "value": 1.0, "unit": "N m", "reading": "peak"},
-    ])
+    return pd.DataFrame(
+        [
+            {"id": "x_level", "figure": figure, "value": -500.0, "unit": "N m", "reading": "peak"},
+            {"id": "x_time", "figure": figure, "value": 0.34, "unit": "s", "reading": "crossing_time"},
+            {"id": "x_lb", "figure": figure, "value": 3.0, "unit": "s", "reading": "lower_bound"},
+            {"id": "x_change", "figure": figure, "value": -0.05, "unit": "%", "reading": "change"},
+            {"id": "x_other", "figure": figure, "value": 200.0, "unit": "A", "reading": "peak"},
+            {"id": "y", "figure": "1.1", "value": 1.0, "unit": "N m", "reading": "peak"},
+        ]
+    )
 
 
 def test_mark_rows_draws_only_the_rows_on_the_axis():
@@ -72,8 +74,13 @@ def test_free_acceleration_figure_marks_the_thesis_values():
     p3 = thesis_table_iii()
     tvi = thesis_values().set_index("id")
     t = np.linspace(0.0, 0.8, 50)
-    fa = sm.FreeAcceleration(t, {"thesis": 220.0, "rated": p3.V_phase_peak},
-                             {"thesis": (t * 400, t * 0), "rated": (t * 300, t * 0)}, {}, [])
+    fa = sm.FreeAcceleration(
+        t,
+        {"thesis": 220.0, "rated": p3.V_phase_peak},
+        {"thesis": (t * 400, t * 0), "rated": (t * 300, t * 0)},
+        {},
+        [],
+    )
     fig = plotting.plot_free_acceleration(fa, p3, tvi)
     left, right = fig.axes
     labels = [line.get_label() for line in left.lines]
@@ -106,11 +113,19 @@ def test_plot_runs_and_soc_with_fake_results():
     tv = thesis_values()
     runs = {"a": Res(), "b": Res()}
     styles = [dict(label="a"), dict(label="b")]
-    fig, ax, drawn = plotting.plot_runs(runs, styles, tv, "T_e_aux_Nm", "3.3", "N m", "title",
-                                        "torque (N m)", zero=True)
+    fig, ax, drawn = plotting.plot_runs(
+        runs, styles, tv, "T_e_aux_Nm", "3.3", "N m", "title", "torque (N m)", zero=True
+    )
     assert drawn == ["plug_torque_peak"] and len(ax.get_legend().get_texts()) == 3
-    fig, drawn = plotting.plot_soc(runs, styles, tv, "3.6",
-                                   ("plug_soc_start", "plug_soc_end", "plug_soc_change"), 0.1,
-                                   "Fig. 3.6", "lower right")
+    fig, drawn = plotting.plot_soc(
+        runs,
+        styles,
+        tv,
+        "3.6",
+        ("plug_soc_start", "plug_soc_end", "plug_soc_change"),
+        0.1,
+        "Fig. 3.6",
+        "lower right",
+    )
     assert drawn[-1] == "plug_soc_change" and "plug_soc_start" in drawn
     assert any("thesis:" in t.get_text() and "points" in t.get_text() for t in fig.axes[1].texts)
