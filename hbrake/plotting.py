@@ -18,10 +18,10 @@ import re
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
+import numpy as np
 
 # Okabe & Ito (2008) colour-blind-safe palette, in a fixed order.
-COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442",
-           "#000000")
+COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 """The colour cycle of every figure."""
 
 THESIS_COLOUR = "#000000"
@@ -72,8 +72,10 @@ def new_figure(nrows: int = 1, ncols: int = 1, sharex: bool = True, **kwargs):
     ``(fig, array of axes)`` otherwise. The height grows with ``nrows``."""
     style()
     w, h = _RC["figure.figsize"]
-    kwargs.setdefault("figsize", (w if ncols == 1 else min(w * ncols * 0.75, 12.0),
-                                  h if nrows == 1 else 0.62 * h * nrows + 0.6))
+    kwargs.setdefault(
+        "figsize",
+        (w if ncols == 1 else min(w * ncols * 0.75, 12.0), h if nrows == 1 else 0.62 * h * nrows + 0.6),
+    )
     return plt.subplots(nrows, ncols, sharex=sharex, squeeze=True, **kwargs)
 
 
@@ -85,8 +87,10 @@ def label_axes(ax, xlabel: str, ylabel: str) -> None:
     e.g. ``"time t (s)"``, ``"speed (rad/s)"``, ``"slip s (–)"`` for a pure number."""
     for which, text in (("xlabel", xlabel), ("ylabel", ylabel)):
         if not isinstance(text, str) or not _UNIT.search(text):
-            raise ValueError(f"{which} = {text!r} has no unit: end it with '(unit)', "
-                             f"e.g. 'time t (s)', or '(–)' for a pure number")
+            raise ValueError(
+                f"{which} = {text!r} has no unit: end it with '(unit)', "
+                f"e.g. 'time t (s)', or '(–)' for a pure number"
+            )
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
 
@@ -104,8 +108,17 @@ def thesis_label(value, figure=None, unit: str | None = None) -> str:
     return f"{where}: {_fmt(value)}{u}"
 
 
-def mark_thesis(ax, value, *, at=None, kind: str = "level", label: str | None = None,
-                figure=None, unit: str | None = None, color: str = THESIS_COLOUR):
+def mark_thesis(
+    ax,
+    value,
+    *,
+    at=None,
+    kind: str = "level",
+    label: str | None = None,
+    figure=None,
+    unit: str | None = None,
+    color: str = THESIS_COLOUR,
+):
     """Draw a value the thesis states on ``ax`` and return the artist.
 
     ``kind``:
@@ -136,10 +149,20 @@ def mark_thesis(ax, value, *, at=None, kind: str = "level", label: str | None = 
         if isinstance(at, (tuple, list)):
             lo, hi = at
             x = 0.5 * (lo + hi)
-            return ax.errorbar([x], [value], xerr=[[x - lo], [hi - x]], fmt="o", mfc="none",
-                               mec=color, ecolor=color, ms=8, mew=1.5, capsize=3, label=label)
-        (art,) = ax.plot([at], [value], "o", mfc="none", mec=color, ms=8, mew=1.5,
-                         label=label)
+            return ax.errorbar(
+                [x],
+                [value],
+                xerr=[[x - lo], [hi - x]],
+                fmt="o",
+                mfc="none",
+                mec=color,
+                ecolor=color,
+                ms=8,
+                mew=1.5,
+                capsize=3,
+                label=label,
+            )
+        (art,) = ax.plot([at], [value], "o", mfc="none", mec=color, ms=8, mew=1.5, label=label)
         return art
     raise ValueError(f"kind = {kind!r} is not allowed: one of 'level', 'time', 'point'")
 
@@ -178,3 +201,670 @@ def series(key: str, **overrides) -> dict:
         raise ValueError(f"series {key!r} is not allowed: one of {', '.join(SERIES)}") from None
     kw.update(overrides)
     return kw
+
+
+# --- figures of the chapters -------------------------------------------------------------
+# One function per figure: it draws our curves and the thesis-stated values and returns the
+# figure (and what the chapter states about it). The chapters display and close the figure.
+
+
+def plot_pack_discharge(cell, packs, c_rate: float = 1.0):
+    """Appendix 3: the packs' discharge curves scaled back to one cell, over the cell's.
+
+    Parameters
+    ----------
+    cell : hbrake.battery.BatteryParameters
+        The cell of §2.4.
+    packs : sequence of hbrake.battery.BatteryParameters
+        The packs scaled from it (main pack dashed, auxiliary pack dotted).
+    c_rate : float, optional
+        Discharge current in units of the capacity per hour (default 1C), the same for all.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    worst : float
+        Largest voltage difference per cell (V) between a scaled pack curve and the cell's,
+        below 95 % of the cell's capacity (away from the final collapse).
+    """
+    from hbrake.battery import discharge_curve
+
+    fig, ax = new_figure()
+    d_cell = discharge_curve(cell, c_rate * cell.Q, n=400)
+    ax.plot(d_cell["capacity_Ah"], d_cell["voltage_V"], lw=4, alpha=0.35, label=f"cell, {c_rate:g}C")
+    worst = 0.0
+    for b, ls in zip(packs, ("--", ":"), strict=False):
+        d = discharge_curve(b, c_rate * b.Q, n=400)
+        it_cell = d["capacity_Ah"] / b.N_parallel
+        v_cell = d["voltage_V"] / b.N_series
+        ax.plot(it_cell, v_cell, ls, label=f"{b.name}, {c_rate:g}C, scaled to one cell")
+        ref = np.interp(it_cell, d_cell["capacity_Ah"], d_cell["voltage_V"])
+        inner = it_cell < 0.95 * cell.Q
+        worst = max(worst, float(np.max(np.abs(v_cell[inner] - ref[inner]))))
+    ax.set_ylim(2.0, 3.8)
+    label_axes(ax, "extracted charge per cell it/N_p (Ah)", "voltage per cell V/N_s (V)")
+    ax.set_title("Packs scaled by A3.1–A3.5 discharge like the cell")
+    ax.legend(loc="lower left")
+    return fig, worst
+
+
+def plot_torque_slip(s_grid, curves: dict, machines: dict):
+    """Fig. 2.10: torque against slip, exact circuit, dq steady state and eq. 2.20.
+
+    Parameters
+    ----------
+    s_grid : numpy.ndarray
+        The slips.
+    curves : dict
+        Machine key to ``(T_eq220, T_exact, T_dq)`` on ``s_grid``
+        (:func:`hbrake.study_models.torque_slip`).
+    machines : dict
+        Machine key to parameters, in the order of the panels (their ``name`` is the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per machine, each with three curves (the dq model as hollow markers on
+        every 25th slip).
+    """
+    fig, axes = new_figure(1, len(machines), sharex=True)
+    for ax, (key, p) in zip(np.atleast_1d(axes), machines.items(), strict=True):
+        T_eq220, T_exact, T_dq = curves[key]
+        ax.plot(s_grid, T_exact, label="exact circuit")
+        ax.plot(s_grid[::25], T_dq[::25], "o", ms=4, mfc="none", label="dq model, steady state")
+        ax.plot(s_grid, T_eq220, "--", label="eq. 2.20 (no $X_m$)")
+        for x in (0.0, 1.0):
+            ax.axvline(x, color="0.5", lw=0.8)
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_title(p.name)
+        label_axes(ax, "slip s (–)", "torque $T_e$ (N·m)")
+        top = ax.get_ylim()[1]
+        for x, text in ((-0.5, "generating"), (0.5, "motoring"), (1.5, "braking")):
+            ax.text(x, top, text, ha="center", va="top", fontsize=8, color="0.35")
+    np.atleast_1d(axes)[0].legend(loc="lower right")
+    return fig
+
+
+def plot_free_acceleration(fa, p, tv):
+    """Figs 2.16–2.17: rotor speed against time, torque against speed, with the thesis values.
+
+    Parameters
+    ----------
+    fa : hbrake.study_models.FreeAcceleration
+        The runs (``t_grid``, ``runs``, ``cases``).
+    p : hbrake.machine.InductionMachineParameters
+        The auxiliary motor (for the steady-state curves of the exact circuit).
+    tv : pandas.DataFrame
+        ``thesis_values()`` indexed by id (rows ``fa_*``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: one speed curve per case and the thesis's RMF speed and time; right: per case
+        the dynamic and the steady-state torque and the thesis's point of Fig. 2.17.
+    """
+    from hbrake.machine import exact_circuit
+
+    fig, axes = new_figure(1, 2, sharex=False)
+    ax = axes[0]
+    for key, (w_r, _) in fa.runs.items():
+        ax.plot(fa.t_grid, w_r, label=f"$v_{{qs}}$ = {fa.cases[key]:.1f} V ({key})")
+    thesis_markers(ax, tv.loc[["fa_omega_rmf", "fa_t_rated_speed"]])
+    label_axes(ax, "time t (s)", r"rotor speed $\omega_r$ (rad/s, electrical)")
+    ax.set_title("Fig. 2.16: rotor speed and RMF speed")
+    ax.legend(loc="lower right")
+    ax = axes[1]
+    w_ss = np.linspace(0.0, p.omega_b * (1 - 1e-4), 400)
+    for n, (key, (w_r, T_e)) in enumerate(fa.runs.items()):
+        colour = COLOURS[n]
+        ax.plot(w_r, T_e, color=colour, label=f"dq model, {fa.cases[key]:.1f} V")
+        V1 = fa.cases[key] / math.sqrt(2.0)  # phase rms of the amplitude-invariant v_qs
+        T_ss = [exact_circuit(p, V1, 1.0 - w / p.omega_b)[0] for w in w_ss]
+        ax.plot(w_ss, T_ss, "--", color=colour, lw=1.0, label=f"steady state, {fa.cases[key]:.1f} V")
+    T0, w0 = tv.loc["fa_torque_at_sync", "value"], tv.loc["fa_speed_at_zero_torque", "value"]
+    mark_thesis(
+        ax, T0, at=w0, kind="point", figure="2.17", label=f"thesis Fig. 2.17: {T0:g} N·m at {w0:g} rad/s"
+    )
+    label_axes(ax, r"rotor speed $\omega_r$ (rad/s, electrical)", "torque $T_e$ (N·m)")
+    ax.set_title("Fig. 2.17: torque against speed")
+    ax.legend(loc="lower center", fontsize=8)
+    return fig
+
+
+def plot_cell_discharge(cell, rates=(0.5, 1.0, 2.0)):
+    """Discharge curves of the cell at constant current (eq. 2.52), one per C-rate.
+
+    Parameters
+    ----------
+    cell : hbrake.battery.BatteryParameters
+    rates : sequence of float
+        C-rates.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One curve per rate and the nominal voltage as a dashed level.
+    """
+    from hbrake.battery import discharge_curve
+
+    fig, ax = new_figure()
+    for c in rates:
+        d = discharge_curve(cell, c * cell.Q, n=400)
+        ax.plot(d["capacity_Ah"], d["voltage_V"], label=f"{c:g}C ({c * cell.Q:.2f} A)")
+    mark_thesis(ax, cell.V_nom, kind="level", label=f"nominal voltage {cell.V_nom:g} V (§2.4)")
+    ax.set_ylim(2.0, 3.8)
+    label_axes(ax, "extracted charge it (Ah)", "cell voltage (V)")
+    ax.set_title(f"Discharge of the {cell.V_nom:g}-V {cell.Q:g}-Ah cell, eq. 2.52")
+    ax.legend(loc="lower left")
+    return fig
+
+
+# --- chapter 3: thesis values labelled on the axes ----------------------------------------
+def annotate_thesis(ax, value, kind: str, text: str, at=None, pos=(0.99, "above")):
+    """Draw one thesis-stated value with :func:`mark_thesis` and label it on the axes (not
+    in the legend): a level at y = value, a time at x = value or a point (at, value).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    value : float
+    kind : {"level", "time", "point"}
+    text : str
+        The label written next to the mark.
+    at : float, optional
+        x of a point.
+    pos : (float, str), optional
+        Axes-fraction x of a level's label and ``"above"`` or ``"below"`` the mark.
+
+    Returns
+    -------
+    matplotlib.artist.Artist
+        The mark (its legend label is ``"_thesis"``, i.e. hidden).
+    """
+    art = mark_thesis(ax, value, kind=kind, at=at, label="_thesis")
+    x, where = pos
+    up = where == "above"
+    if kind == "time":
+        ax.annotate(
+            text,
+            xy=(value, 0.98),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, 0),
+            textcoords="offset points",
+            rotation=90,
+            ha="left",
+            va="top",
+            fontsize=7.5,
+        )
+    elif kind == "point":
+        ax.annotate(
+            text,
+            xy=(at, value),
+            xytext=(8, 3 if up else -3),
+            textcoords="offset points",
+            ha="left",
+            va="bottom" if up else "top",
+            fontsize=7.5,
+        )
+    else:
+        ax.annotate(
+            text,
+            xy=(x, value),
+            xycoords=("axes fraction", "data"),
+            xytext=(0, 2 if up else -2),
+            textcoords="offset points",
+            ha="right" if x > 0.5 else "left",
+            va="bottom" if up else "top",
+            fontsize=7.5,
+        )
+    return art
+
+
+def mark_rows(ax, tv, figure: str, unit: str, t_brake=None, skip=(), at=None, pos=None) -> list:
+    """Draw the thesis-values rows of ``figure`` that live on this axis, labelled.
+
+    Rows in ``unit`` are levels (or points at the x in ``at``, keyed by id), rows in seconds
+    times (a lower bound on a braking duration at ``t_brake + value``); changes and ratios
+    are not drawable and are skipped.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    tv : pandas.DataFrame
+        ``thesis_values()`` (column ``id``, not the index).
+    figure : str
+        The thesis figure, e.g. ``"3.2"``.
+    unit : str
+        The unit of the axis' values.
+    t_brake : float, optional
+        Brake time for lower-bound durations.
+    skip : sequence of str
+        Row ids not to draw here.
+    at, pos : dict, optional
+        Row id to the x of a point, and to the label position of :func:`annotate_thesis`.
+
+    Returns
+    -------
+    list of str
+        The ids drawn.
+    """
+    drawn, at, pos = [], at or {}, pos or {}
+    for _, r in tv[tv.figure == figure].iterrows():
+        if r.id in skip or r.reading in ("change", "ratio"):
+            continue
+        p = pos.get(r.id, (0.99, "above"))
+        if r.unit == "s" and r.reading == "lower_bound":
+            annotate_thesis(ax, t_brake + r.value, "time", f"thesis: stop > {r.value:g} s after the brake")
+        elif r.unit == "s":
+            annotate_thesis(ax, r.value, "time", thesis_label(r.value, None, "s"))
+        elif r.unit == unit and r.id in at:
+            annotate_thesis(ax, r.value, "point", thesis_label(r.value, None, unit), at=at[r.id], pos=p)
+        elif r.unit == unit:
+            annotate_thesis(ax, r.value, "level", thesis_label(r.value, None, unit), pos=p)
+        else:
+            continue
+        drawn.append(r.id)
+    return drawn
+
+
+def legend_with_thesis(ax, **kw):
+    """The curves' legend plus one entry for the (labelled) thesis values."""
+    from matplotlib.lines import Line2D
+
+    h, lab = ax.get_legend_handles_labels()
+    h.append(Line2D([], [], color=THESIS_COLOUR, ls="--", lw=1.1, marker="o", mfc="none", ms=5))
+    lab.append("thesis-stated value (labelled)")
+    return ax.legend(h, lab, **kw)
+
+
+def plug_styles(R_ext: float) -> list[dict]:
+    """Line styles of the three plug-braking runs: default, thesis coupling, R_ext."""
+    return [
+        series("P", label="power coupling (default)"),
+        dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+        dict(color=COLOURS[4], ls="-.", label=f"$R_\\mathrm{{ext}}$ = {R_ext:g} Ω"),
+    ]
+
+
+def plot_plug_speed(plug: dict, styles, tv, omega_b: float):
+    """Fig. 3.2: rotor speed of the plug-braking runs and RMF speed of the default run.
+
+    Parameters
+    ----------
+    plug : dict
+        Label to ``Result`` (the first is the default run).
+    styles : list of dict
+        Line keywords per run (:func:`plug_styles`).
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    omega_b : float
+        Base electrical speed of the auxiliary motor (rad/s), for the thesis's slip.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+        The thesis rows drawn.
+    """
+    P0 = next(iter(plug.values()))
+    tvi = tv.set_index("id")
+    fig, axes = new_figure(2, 1)
+    for res, st in zip(plug.values(), styles, strict=False):
+        axes[0].plot(res.frame.time_s, res.frame.omega_r_elec_rad_s, **st)
+    axes[1].plot(
+        P0.frame.time_s,
+        P0.frame.omega_e_aux_rad_s,
+        color=COLOURS[0],
+        lw=2.4,
+        label="RMF speed $\\omega_e$ (supply cut at standstill)",
+    )
+    slip = tvi.loc["plug_slip_initial", "value"]
+    w_slip = (1.0 - slip) * omega_b
+    annotate_thesis(
+        axes[0],
+        w_slip,
+        "level",
+        f"thesis: {100 * slip:g} % slip, i.e. {w_slip:.1f} rad/s",
+        pos=(0.99, "below"),
+    )
+    drawn = mark_rows(axes[0], tv, "3.2", "rad/s", skip=("plug_omega_rmf_before", "plug_omega_rmf_after"))
+    drawn += mark_rows(
+        axes[1],
+        tv,
+        "3.2",
+        "rad/s",
+        skip=("plug_t_brake", "plug_t_stop"),
+        pos={"plug_omega_rmf_before": (0.99, "below"), "plug_omega_rmf_after": (0.01, "above")},
+    )
+    axes[0].set_title("Fig. 3.2: rotor speed and RMF speed during plug braking (auxiliary motor)")
+    label_axes(axes[0], "time t (s)", "rotor speed $\\omega_r$ (rad/s)")
+    label_axes(axes[1], "time t (s)", "RMF speed $\\omega_e$ (rad/s)")
+    legend_with_thesis(axes[0], fontsize=7.5, loc="lower left")
+    axes[1].legend(fontsize=7.5, loc="center right")
+    return fig, drawn + ["plug_slip_initial"]
+
+
+def plot_runs(
+    runs: dict,
+    styles,
+    tv,
+    column: str,
+    figure: str,
+    unit: str,
+    title: str,
+    ylabel: str,
+    scale: float = 1.0,
+    pos=None,
+    legend=None,
+    zero=False,
+    lw=None,
+    thesis_legend=True,
+    extra=(),
+):
+    """One column of several runs against time, with the thesis rows of ``figure``.
+
+    Parameters
+    ----------
+    runs : dict
+        Label to ``Result``.
+    styles : list of dict
+        Line keywords per run.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    column : str
+        A ``Result.frame`` column.
+    figure, unit : str
+        The thesis figure and the unit of its rows on this axis.
+    title, ylabel : str
+        Axes title and y label (with its unit).
+    scale : float, optional
+        Factor on the column (e.g. 1e-3 for kW).
+    pos : dict, optional
+        Label positions of the thesis rows (:func:`mark_rows`).
+    legend : dict, optional
+        Legend keywords.
+    zero : bool, optional
+        Draw the zero line.
+    lw : float, optional
+        Line width of the runs.
+    thesis_legend : bool, optional
+        Add the thesis-value entry to the legend.
+    extra : sequence of (x, y, dict), optional
+        Further curves, drawn after the runs with the given line keywords.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    ax : matplotlib.axes.Axes
+    drawn : list of str
+        The thesis rows drawn.
+    """
+    fig, ax = new_figure()
+    width = {} if lw is None else {"lw": lw}
+    for res, st in zip(runs.values(), styles, strict=False):
+        ax.plot(res.frame.time_s, scale * res.frame[column], **width, **st)
+    for x, y, kw in extra:
+        ax.plot(x, y, **kw)
+    drawn = mark_rows(ax, tv, figure, unit, pos=pos)
+    if zero:
+        ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_title(title)
+    label_axes(ax, "time t (s)", ylabel)
+    if thesis_legend:
+        legend_with_thesis(ax, **(legend or {}))
+    else:
+        ax.legend(**(legend or {}))
+    return fig, ax, drawn
+
+
+def plot_soc(
+    runs: dict,
+    styles,
+    tv,
+    figure: str,
+    ids: tuple,
+    t_brake: float,
+    title: str,
+    legend_loc: str,
+    sign: str = "",
+):
+    """SOC of several runs (top) and its change since the brake (bottom), thesis values.
+
+    Parameters
+    ----------
+    runs : dict
+        Label to ``Result``.
+    styles : list of dict
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    figure : str
+        The thesis figure (``"3.6"``, ``"3.19"``).
+    ids : (str, str, str)
+        Row ids of the SOC at the start, at the end and of the change.
+    t_brake : float
+        Brake time: the start row is drawn as a point there.
+    title, legend_loc : str
+    sign : str, optional
+        Prefix of the change's label (``"+"``).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    tvi = tv.set_index("id")
+    start, end, change = ids
+    fig, axes = new_figure(2, 1)
+    for res, st in zip(runs.values(), styles, strict=False):
+        f, m = res.frame, res.metrics
+        axes[0].plot(f.time_s, f.soc_pct, **st)
+        b = f[f.time_s >= m["t_brake_s"]]
+        axes[1].plot(b.time_s, b.soc_pct - m["soc_start_pct"], **st)
+    drawn = mark_rows(axes[0], tv, figure, "%", at={start: t_brake}, pos={end: (0.01, "below")})
+    row = tvi.loc[change]
+    annotate_thesis(
+        axes[1],
+        row.value,
+        "level",
+        f"thesis: {sign}{row.value:g} points ({tvi.loc[start, 'value']:g} → {tvi.loc[end, 'value']:g} %)",
+        pos=(0.01, "below"),
+    )
+    if sign:
+        axes[1].axhline(0.0, color="0.5", lw=0.8)
+    axes[0].set_title(title)
+    label_axes(axes[0], "time t (s)", "SOC (%)")
+    label_axes(axes[1], "time t (s)", "SOC − SOC at brake (points)")
+    legend_with_thesis(axes[0], fontsize=7.5, loc=legend_loc)
+    return fig, drawn + [change]
+
+
+GUARD_OFF = dict(color=COLOURS[4], ls="--", label="guard off (the machine plugs at low speed)")
+"""Line style of the regenerative runs with ``foc.omega_e_guard = "off"``."""
+
+
+def plot_regen_speed(R0, RS, RG, tv, w_m_guard: float, t_split: float = 4.8):
+    """Fig. 3.13: shaft speed and command, hard and service braking, and guard off.
+
+    Parameters
+    ----------
+    R0, RS, RG : hbrake.scenarios.Result
+        Default, service-braking and guard-off regenerative runs.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    w_m_guard : float
+        Shaft speed (rad/s) below which the omega_e >= 0 bound is tighter than T_m.
+    t_split : float, optional
+        The guard-off run is drawn from this time (before it, it is the default run).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    fig, ax = new_figure()
+    for res, st, cst in (
+        (
+            R0,
+            series("R", label="rotor, hard braking (default, guard on)"),
+            series("C", label="command, hard braking"),
+        ),
+        (
+            RS,
+            dict(color=COLOURS[5], label="rotor, service braking 40 rad/s²"),
+            dict(color=COLOURS[5], ls=":", lw=1.2, label="command, service braking"),
+        ),
+    ):
+        f = res.frame
+        ax.plot(f.time_s, f.omega_m_rad_s, **st)
+        ax.plot(f.time_s, f.omega_cmd_rad_s, **cst)
+    split = RG.frame[RG.frame.time_s >= t_split]
+    ax.plot(split.time_s, split.omega_m_rad_s, **{**GUARD_OFF, "label": "rotor, hard braking, guard off"})
+    ax.axhline(w_m_guard, color="0.5", lw=0.8, ls="-.")
+    ax.annotate(
+        f"below {w_m_guard:.1f} rad/s: $|T_e|$ bounded by $\\omega_e \\geq 0$",
+        xy=(0.01, w_m_guard),
+        xycoords=("axes fraction", "data"),
+        xytext=(0, 2),
+        textcoords="offset points",
+        ha="left",
+        va="bottom",
+        fontsize=7.5,
+    )
+    drawn = mark_rows(ax, tv, "3.13", "rad/s", t_brake=R0.metrics["t_brake_s"])
+    ax.set_title("Fig. 3.13: machine speed with regenerative braking (main motor)")
+    label_axes(ax, "time t (s)", "mechanical speed $\\omega_m$ (rad/s)")
+    legend_with_thesis(ax, fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    return fig, drawn
+
+
+def plot_regen_rmf(R0, RG, ctx):
+    """Fig. 3.14: RMF and rotor speed (top) and slip frequency (bottom), guard on and off.
+
+    Parameters
+    ----------
+    R0, RG : hbrake.scenarios.Result
+        Default and guard-off regenerative runs.
+    ctx : types.SimpleNamespace
+        From :func:`hbrake.study_braking.regen_study` (``brk``, ``t0``, ``w_sl_model``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    f, fg, brk, t0 = R0.frame, RG.frame, ctx.brk, ctx.t0
+    fs = fg[fg.time_s >= t0 - 0.25]  # guard off: from shortly before it departs
+    fig, axes = new_figure(2, 1)
+    axes[0].plot(f.time_s, f.omega_r_elec_rad_s, **series("R", label="rotor speed $\\omega_r$ (default)"))
+    axes[0].plot(
+        f.time_s,
+        f.omega_e_main_rad_s,
+        color=COLOURS[0],
+        ls="--",
+        label="RMF speed $\\omega_e$ (default, guard on)",
+    )
+    axes[0].plot(
+        fs.time_s, fs.omega_r_elec_rad_s, color=COLOURS[4], lw=1.0, label="rotor speed $\\omega_r$, guard off"
+    )
+    axes[0].plot(
+        fs.time_s, fs.omega_e_main_rad_s, color=COLOURS[4], ls="--", label="RMF speed $\\omega_e$, guard off"
+    )
+    axes[0].axhline(0.0, color="0.5", lw=0.8)
+    axes[1].plot(
+        f.time_s,
+        f.omega_e_main_rad_s - f.omega_r_elec_rad_s,
+        **series("R", label="simulated (default, guard on)"),
+    )
+    axes[1].plot(
+        fs.time_s,
+        fs.omega_e_main_rad_s - fs.omega_r_elec_rad_s,
+        color=COLOURS[4],
+        ls="--",
+        label="simulated, guard off",
+    )
+    axes[1].plot(
+        brk.time_s,
+        ctx.w_sl_model,
+        color="k",
+        ls=":",
+        lw=1.4,
+        label="$R_r L_m i_{qs} / (L_r \\lambda_{dr})$ with $\\lambda_{dr} = L_m i_{ds}$ (default)",
+    )
+    axes[1].plot(brk.time_s, -brk.omega_r_elec_rad_s, color="0.5", lw=0.9, label="$-\\omega_r$ (default)")
+    for ax in axes:
+        ax.axvline(t0, color="0.4", lw=0.8, ls="-.")
+    axes[0].annotate(
+        "guard on: $\\omega_e = 0$ (DC braking)\nguard off: $\\omega_e < 0$ (plugging)",
+        xy=(t0, 0.97),
+        xycoords=("data", "axes fraction"),
+        xytext=(4, 0),
+        textcoords="offset points",
+        ha="left",
+        va="top",
+        fontsize=8,
+    )
+    axes[0].set_title("Fig. 3.14: RMF speed and rotor speed (electrical) with regenerative braking")
+    label_axes(axes[0], "time t (s)", "electrical speed (rad/s)")
+    label_axes(axes[1], "time t (s)", "slip frequency $\\omega_e - \\omega_r$ (rad/s)")
+    axes[0].legend(fontsize=7.5, loc="upper left")
+    axes[1].legend(fontsize=7, loc="lower left")
+    axes[1].set_ylim(-320, 110)
+    return fig
+
+
+def plot_regen_torque(R0, RS, RG, tv, ctx, t_split: float = 4.8):
+    """Fig. 3.15: torque of the regenerative runs and the speed controller's limits.
+
+    Parameters
+    ----------
+    R0, RS, RG : hbrake.scenarios.Result
+        Default, service-braking and guard-off regenerative runs.
+    tv : pandas.DataFrame
+        ``thesis_values()``.
+    ctx : types.SimpleNamespace
+        From :func:`hbrake.study_braking.regen_study` (``brk``, ``T_tab``, ``T_reg``).
+    t_split : float, optional
+        The guard-off run is drawn from this time.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    drawn : list of str
+    """
+    fig, ax = new_figure()
+    ax.plot(RS.frame.time_s, RS.frame.T_e_main_Nm, color=COLOURS[5], label="service braking 40 rad/s²")
+    split = RG.frame[RG.frame.time_s >= t_split]
+    ax.plot(split.time_s, split.T_e_main_Nm, lw=1.2, **{**GUARD_OFF, "label": "hard braking, guard off"})
+    ax.plot(
+        R0.frame.time_s, R0.frame.T_e_main_Nm, lw=2.0, **series("R", label="hard braking (default, guard on)")
+    )
+    ax.plot(
+        ctx.brk.time_s,
+        -ctx.T_tab,
+        color="0.45",
+        ls=":",
+        lw=1.2,
+        label="$-\\min(T_m, P_m/\\omega_m)$, Table I",
+    )
+    ax.plot(
+        ctx.brk.time_s,
+        -ctx.T_reg,
+        color="k",
+        ls="-.",
+        lw=0.8,
+        label="$-\\frac{3}{2}\\frac{P}{2}\\lambda_{dr}^2\\omega_r/R_r$ ($\\omega_e \\geq 0$ bound)",
+    )
+    drawn = mark_rows(ax, tv, "3.15", "N m", pos={"regen_torque_peak": (0.01, "above")})
+    ax.set_ylim(-440, 440)
+    ax.set_title("Fig. 3.15: machine torque with regenerative braking")
+    label_axes(ax, "time t (s)", "torque $T_e$ (N·m)")
+    legend_with_thesis(ax, fontsize=7.5, loc="upper right")
+    return fig, drawn
+
+
+def regen_styles() -> list[dict]:
+    """Line styles of the regenerative runs: default, thesis coupling, service braking."""
+    return [
+        series("R", label="power coupling (default)"),
+        dict(color=COLOURS[3], ls="--", label="thesis coupling $i = i_{qs}$"),
+        dict(color=COLOURS[5], label="service braking 40 rad/s²"),
+    ]
