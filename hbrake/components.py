@@ -30,11 +30,12 @@ from hbrake.control import (
     CurrentRegulatorGains,
     SpeedCommand,
     SpeedController,
+    i_ds_command,
     i_qs_command,
     regenerative_torque_limit,
     regulator_voltages,
 )
-from hbrake.machine import DqModel
+from hbrake.machine import DqModel, InductionMachineParameters
 from hbrake.vehicle import VehicleParameters, kinetic_energy, shaft_dynamics_with_load
 from hbrake.xp import namespace
 
@@ -110,8 +111,8 @@ class FocMachine:
     speed: SpeedController
     regulator: CurrentRegulatorGains
     command: SpeedCommand
-    i_ds_ref: float
-    """Flux current command λ_dr*/L_m, eq. 3.8 (A)."""
+    lambda_dr_star: float
+    """Rotor flux reference (Wb)."""
     L_T: float
     L_r: float
     L_m: float
@@ -119,6 +120,16 @@ class FocMachine:
     """Number of poles."""
     guard: bool
     """Limit the braking torque so that omega_e stays ≥ 0 (§3.3.1)."""
+
+    @property
+    def i_ds_ref(self):
+        """Flux current command λ_dr*/L_m, eq. 3.8 (A)."""
+        return i_ds_command(self.lambda_dr_star, self.L_m)
+
+    @property
+    def machine(self) -> InductionMachineParameters:
+        """The machine's parameters (Table II)."""
+        return self.dq.p
 
     def evaluate(self, x: FocState, t, omega_r) -> tuple[FocState, FocOutputs]:
         """Rates of :class:`FocState` and the outputs at time ``t`` and rotor speed ``omega_r``."""
@@ -180,6 +191,11 @@ class PluggedMachine:
     """Frame (supply) speed (rad/s)."""
     on: float
     """1 connected, 0 disconnected."""
+
+    @property
+    def machine(self) -> InductionMachineParameters:
+        """The machine's parameters (Table III, with any external rotor resistance)."""
+        return self.dq.p
 
     def currents(self, x: FluxState) -> PlugCurrents:
         """Torque, copper loss and stator currents from the fluxes (eqs 2.37–2.43)."""

@@ -203,6 +203,11 @@ class Drive:
                             if self.aux is not None else 0.0)}
 
     @property
+    def vehicle(self):
+        """The vehicle on the shaft (Table I), or ``None`` with a constant load."""
+        return getattr(self.shaft, "vehicle", None)
+
+    @property
     def pole_pairs(self) -> float:
         """P/2 of the machines on the shaft."""
         return self.shaft.pole_pairs

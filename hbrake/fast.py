@@ -52,10 +52,28 @@ def _register_slots(cls, fields: tuple[str, ...]) -> None:
 
 
 def _register_dataclass(cls) -> None:
+    """A frozen dataclass as a pytree: fields in ``STATIC`` are structure, the rest leaves.
+
+    Unflattening bypasses ``__init__``: the values were checked when the object was made,
+    and inside a trace they are tracers, which the checks would refuse.
+    """
     static = tuple(getattr(cls, "STATIC", ()))
     names = [f.name for f in dataclasses.fields(cls)]
-    jax.tree_util.register_dataclass(cls, data_fields=[n for n in names if n not in static],
-                                     meta_fields=[n for n in names if n in static])
+    data = [n for n in names if n not in static]
+    meta = [n for n in names if n in static]
+
+    def flatten(obj):
+        return [getattr(obj, n) for n in data], tuple(getattr(obj, n) for n in meta)
+
+    def unflatten(aux, leaves):
+        obj = object.__new__(cls)
+        for n, v in zip(data, leaves, strict=True):
+            object.__setattr__(obj, n, v)
+        for n, v in zip(meta, aux, strict=True):
+            object.__setattr__(obj, n, v)
+        return obj
+
+    jax.tree_util.register_pytree_node(cls, flatten, unflatten)
 
 
 _register_slots(DqModel, ("w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs",

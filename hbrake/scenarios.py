@@ -19,7 +19,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from hbrake import assumptions, metrics
-from hbrake._validate import ParameterError
+from hbrake._validate import ParameterError, number
 from hbrake.battery import BatteryModel, it_from_soc, thesis_pack_aux, thesis_pack_main
 from hbrake.components import (COUPLINGS, Battery, BatteryState, FluxState, FocMachine,
                                FocState, LoadShaft, PluggedMachine, ShaftState, VehicleShaft)
@@ -102,7 +102,7 @@ def _foc_machine(v: dict, J_total: float) -> FocMachine:
         regulator=CurrentRegulatorGains.from_pole_placement(m.L_T, v["foc.f_1"]),
         command=SpeedCommand(v["foc.omega_m_cmd"], v["foc.t_ramp"], v["foc.t_brake"],
                              v["foc.decel_cmd"]),
-        i_ds_ref=i_ds_command(v["foc.flux_pu"] * lam_rated, m.L_m),
+        lambda_dr_star=v["foc.flux_pu"] * lam_rated,
         L_T=m.L_T, L_r=m.L_r, L_m=m.L_m, P=float(m.P), guard=v["foc.omega_e_guard"] == "on")
 
 

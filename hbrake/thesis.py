@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hbrake import metrics as metric_registry
 from hbrake._validate import DATA_DIR, ParameterError, check_range
 
 THESIS_VALUES_CSV = DATA_DIR / "thesis_values.csv"
@@ -58,20 +59,11 @@ SCENARIOS = ("free_acceleration", "plug", "regen", "hybrid")
 READINGS = ("peak", "final", "initial", "crossing_time", "level", "approximate", "ratio",
             "change", "lower_bound")
 
-SCENARIO_METRICS = (
-    "t_brake_s", "t_stop_s", "braking_duration_s", "stopping_distance_m",
-    "torque_peak_braking_nm", "torque_peak_braking_main_nm", "torque_peak_braking_aux_nm",
-    "i_batt_peak_charge_a", "i_batt_peak_discharge_a", "v_batt_min_v", "v_batt_max_v",
-    "v_batt_min_braking_v", "v_batt_max_braking_v",
-    "v_batt_before_brake_v", "v_batt_end_v", "p_batt_peak_charge_w", "soc_initial_pct",
-    "soc_start_pct", "soc_end_pct", "soc_change_pct", "energy_to_battery_j", "energy_loss_main_j",
-    "energy_loss_aux_j", "slip_initial", "i_rated_ratio", "ledger_residual",
-)
-"""Metric names of a braking scenario's ``metrics`` dict (hbrake.scenarios)."""
+SCENARIO_METRICS = metric_registry.names("braking")
+"""Metric names of a braking scenario's ``metrics`` dict (from :mod:`hbrake.metrics`)."""
 
-FREE_ACCELERATION_METRICS = ("t_rated_speed_s", "omega_rmf_rad_s", "torque_at_sync_nm",
-                             "omega_r_final_rad_s")
-"""Metric names returned by :func:`free_acceleration_metrics`."""
+FREE_ACCELERATION_METRICS = metric_registry.names("free_acceleration")
+"""Metric names returned by :func:`free_acceleration_metrics` (from :mod:`hbrake.metrics`)."""
 
 METRICS = SCENARIO_METRICS + FREE_ACCELERATION_METRICS
 

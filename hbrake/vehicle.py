@@ -40,8 +40,10 @@ from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
+import numpy as np
+
 from hbrake._validate import DATA_DIR, ParameterError, build, instance, number, positive, read_table
-from hbrake.xp import namespace
+from hbrake.xp import namespace, traced
 
 V_EPS = 0.01
 """Speed scale of the smooth sign of the road load (m/s).
@@ -181,8 +183,14 @@ def dVx_dt(p: VehicleParameters, V_x: float, omega_w: float, alpha: float = 0.0,
 # --- drive line, eqs 2.8–2.18 -----------------------------------------------------------
 
 def vehicle_speed(p: VehicleParameters, omega_m: float) -> float:
-    """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s), finite."""
-    if type(omega_m) is not float:
+    """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s), finite.
+
+    ``omega_m`` may be a NumPy array (every element finite).
+    """
+    if isinstance(omega_m, np.ndarray):
+        if not np.all(np.isfinite(omega_m)):
+            raise ParameterError("omega_m has non-finite elements: allowed finite speeds (rad/s)")
+    elif type(omega_m) is not float:
         instance("p", p, VehicleParameters)
         omega_m = number("omega_m", omega_m, unit="rad/s")
     elif not -math.inf < omega_m < math.inf:
@@ -231,9 +239,9 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
     ``smooth=True`` (the simulation's form) multiplies by ``tanh(V_x / V_EPS)``: zero at
     standstill, odd in ``V_x``. ``smooth=False`` is eq. 2.18 as printed (for V_x > 0).
     ``V_x`` must be a finite number whose load is finite (checked at no cost for floats: this
-    is on the simulation's right-hand side).
+    is on the simulation's right-hand side); NumPy and JAX arrays are the caller's to check.
     """
-    if type(V_x) is not float:
+    if not (type(V_x) is float or isinstance(V_x, np.ndarray) or traced(V_x)):
         instance("p", p, VehicleParameters)
         V_x = number("V_x", V_x, unit="m/s")
     F = p.F_roll_flat + p.k_aero * V_x * V_x

@@ -8,12 +8,10 @@ import numpy as np
 import pytest
 
 from hbrake import ParameterError, cli
+from hbrake import metrics
 from hbrake.scenarios import SCENARIOS, entries, resolve, run
 
-JSON_KEYS = ("t_stop_s", "braking_duration_s", "stopping_distance_m", "torque_peak_braking_nm",
-             "i_batt_peak_charge_a", "i_batt_peak_discharge_a", "v_batt_min_v", "v_batt_max_v",
-             "soc_start_pct", "soc_end_pct", "energy_to_battery_j", "energy_loss_main_j",
-             "energy_loss_aux_j", "ledger_residual")
+JSON_KEYS = metrics.names("braking")
 
 
 @pytest.fixture(scope="module")
@@ -70,41 +68,6 @@ def test_hybrid_stops_sooner_with_smaller_charge_current(results):
     assert abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"])
     assert h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"]  # more braking torque
     assert h["energy_loss_aux_j"] > 0.0
-
-
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_speed_falls_to_the_cut_and_never_goes_negative(results, scenario):
-    res = results[scenario]
-    brk = _braking(res)
-    w = brk.omega_m_rad_s.to_numpy()
-    rising = np.diff(w) > 1e-6  # solver accuracy: rtol 1e-8 of ~150 rad/s
-    if scenario == "plug":
-        # Plugging without rotor resistance: the torque's first pulsations (Fig. 3.3) swing
-        # positive for a few ms, so the speed may rise there, and only there, by a hair.
-        T = brk.T_e_aux_Nm.to_numpy()
-        assert np.all(np.maximum(T[:-1], T[1:])[rising] > 0.0)
-        assert np.max(w) <= w[0] + 0.1
-    else:
-        assert not rising.any()
-    # The supply is cut at zero speed (plug) or "nearly zero" (foc.omega_stop, §4.3).
-    w_cut = 0.0 if scenario == "plug" else res.parameters["foc.omega_stop"]
-    assert w[-1] == pytest.approx(w_cut, abs=1e-6)
-    after = res.frame[res.frame.time_s > res.metrics["t_stop_s"]]
-    assert len(after) > 0
-    assert (after.omega_m_rad_s == 0.0).all() and (after.i_batt_A == 0.0).all()
-    assert (res.frame.omega_m_rad_s >= -1e-6).all()
-
-
-@pytest.mark.parametrize("scenario, overrides", [
-    ("plug", {}), ("regen", {}), ("hybrid", {}),
-    ("plug", {"plug.coupling": "thesis"}), ("hybrid", {"foc.coupling": "thesis"}),
-    ("hybrid", {"hybrid.aux_supply": "pack"}), ("hybrid", {"hybrid.engage_fraction": "0.4"}),
-    ("plug", {"plug.R_ext": "8"}),
-])
-def test_energy_ledger_closes(results, scenario, overrides):
-    res = results[scenario] if not overrides else run(scenario, overrides)
-    # Integration error only (rtol 1e-8 on every state, quadratures included).
-    assert res.metrics["ledger_residual"] <= 1e-6
 
 
 def test_thesis_coupling_creates_energy_power_coupling_does_not(results):
@@ -200,7 +163,7 @@ def test_cli_solver_failure_exit_1_with_time(capsys):
 
 
 def test_cli_solver_status_failure(monkeypatch, capsys):
-    import hbrake.drive as drive
+    import hbrake.simulate as drive
 
     real = drive.solve_ivp
 

@@ -1,0 +1,106 @@
+"""The invariant suite: physics every scenario and every variant must satisfy.
+
+Each variant of ``conftest.VARIANTS`` (the three scenarios, both battery couplings, the
+regenerative bound off, the auxiliary motor's own pack, a late engagement) and the
+compiled path (``engine="diffrax"``) on the three scenarios runs every check:
+
+* the energy ledger closes (relative residual ≤ 1e-6);
+* after the brake the speed falls monotonically to the supply cut and never goes below 0;
+* SOC stays within 0–100 % and equals coulomb counting of the battery current;
+* the battery voltage stays within its model's limits 0 ≤ V ≤ 2 E_0;
+* no NaN in any output column that applies to the scenario (slip is undefined while the
+  field stands still, the auxiliary frame speed while it is disconnected: those excepted).
+"""
+
+import numpy as np
+import pytest
+from conftest import VARIANTS, scenario_of, simulated
+
+from hbrake.scenarios import build, resolve, run
+
+LEDGER = 1e-6
+CASES = sorted(VARIANTS) + ["plug@diffrax", "regen@diffrax", "hybrid@diffrax"]
+_compiled: dict = {}
+
+
+def result(case: str):
+    """The result of a case (``NAME`` of VARIANTS, or ``SCENARIO@diffrax``)."""
+    if "@" not in case:
+        return simulated(case)
+    if case not in _compiled:
+        _compiled[case] = run(case.split("@")[0], engine="diffrax", rtol=1e-6)
+    return _compiled[case]
+
+
+def _braking(res):
+    m, df = res.metrics, res.frame
+    return df[(df.time_s > m["t_brake_s"]) & (df.time_s <= m["t_stop_s"])]
+
+
+def _scenario(case: str) -> str:
+    return case.split("@")[0] if "@" in case else scenario_of(case)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_ledger_closes(case):
+    assert result(case).metrics["ledger_residual"] <= LEDGER
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_speed_falls_monotonically_to_the_cut(case):
+    res = result(case)
+    brk = _braking(res)
+    w = brk.omega_m_rad_s.to_numpy()
+    rising = np.diff(w) > 1e-6  # solver accuracy: rtol 1e-8 of ~150 rad/s
+    if _scenario(case) == "plug":
+        # Plugging: the torque's first pulsations (Fig. 3.3) swing positive for a few ms, so
+        # the speed may rise there, and only there, by a hair.
+        T = brk.T_e_aux_Nm.to_numpy()
+        assert np.all(np.maximum(T[:-1], T[1:])[rising] > 0.0)
+        assert np.max(w) <= w[0] + 0.1
+    else:
+        assert not rising.any()
+    w_cut = 0.0 if _scenario(case) == "plug" else res.parameters["foc.omega_stop"]
+    assert w[-1] == pytest.approx(w_cut, abs=1e-6)
+    assert (res.frame.omega_m_rad_s >= -1e-6).all()
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_soc_in_range_and_equal_to_coulomb_counting(case):
+    res = result(case)
+    df = res.frame[res.frame.time_s <= res.metrics["t_stop_s"]]  # the supply is cut after
+    Q = build(_scenario(case), resolve(_scenario(case), VARIANTS.get(case))).battery_1.model.Q
+    assert ((df.soc_pct >= 0.0) & (df.soc_pct <= 100.0)).all()
+    counted = df.soc_pct.iloc[0] - 100.0 / (3600.0 * Q) * np.concatenate(
+        [[0.0], np.cumsum(np.diff(df.time_s) * 0.5 * (df.i_batt_A.iloc[1:].to_numpy()
+                                                         + df.i_batt_A.iloc[:-1].to_numpy()))])
+    # The trapezoid rule on the output grid against the integrated state: the difference is
+    # the quadrature error of the grid, a small fraction of the SOC change.
+    change = df.soc_pct.max() - df.soc_pct.min()
+    assert np.max(np.abs(counted - df.soc_pct)) <= 1e-3 * change
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_battery_voltage_within_limits(case):
+    res = result(case)
+    drive = build(_scenario(case), resolve(_scenario(case), VARIANTS.get(case)))
+    V_max = drive.battery_1.model.V_max
+    assert ((res.frame.v_batt_V >= 0.0) & (res.frame.v_batt_V <= V_max)).all()
+
+
+UNDEFINED = ("slip_main", "slip_aux", "omega_e_aux_rad_s")
+"""Columns that may be NaN by definition (field at rest, machine disconnected)."""
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_no_nan_in_outputs(case):
+    res = result(case)
+    scenario = _scenario(case)
+    brk = res.frame[res.frame.time_s <= res.metrics["t_stop_s"]]
+    absent = {"plug": ("main", "cmd", "vehicle"), "regen": ("aux",), "hybrid": ()}[scenario]
+    for col in brk.columns:
+        if col in UNDEFINED or any(a in col for a in absent):
+            continue
+        assert not brk[col].isna().any(), (case, col)
+    assert not any(np.isnan(v) for k, v in res.metrics.items()
+                   if isinstance(v, float) and not any(a in k for a in absent))
