@@ -44,7 +44,6 @@ integers: Appendix 3 treats the arrangement as continuous, and so does this modu
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -110,8 +109,16 @@ class BatteryParameters:
     """The cell a pack is built from (:meth:`from_cell`); ``None`` for a cell."""
 
     def __post_init__(self):
-        for field, unit in (("E_0", "V"), ("R", "Ω"), ("K", "V/Ah"), ("A", "V"),
-                            ("B", "1/Ah"), ("Q", "Ah"), ("V_nom", "V"), ("tau", "s")):
+        for field, unit in (
+            ("E_0", "V"),
+            ("R", "Ω"),
+            ("K", "V/Ah"),
+            ("A", "V"),
+            ("B", "1/Ah"),
+            ("Q", "Ah"),
+            ("V_nom", "V"),
+            ("tau", "s"),
+        ):
             object.__setattr__(self, field, positive(field, getattr(self, field), unit))
         text("name", self.name)
         if self.cell is not None:
@@ -123,12 +130,10 @@ class BatteryParameters:
 
         Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
         """
-        return build(cls, read_table(path), f"{path}", skip=("cell",),
-                     extra={"name": text("name", name)})
+        return build(cls, read_table(path), f"{path}", skip=("cell",), extra={"name": text("name", name)})
 
     @classmethod
-    def from_cell(cls, cell: BatteryParameters, V_nom: float, Q: float,
-                  name: str = "") -> BatteryParameters:
+    def from_cell(cls, cell: BatteryParameters, V_nom: float, Q: float, name: str = "") -> BatteryParameters:
         """The pack of rating ``(V_nom, Q)`` built from ``cell``, eqs A3.1–A3.5.
 
         ``N_s = V_nom/cell.V_nom`` in series, ``N_p = Q/cell.Q`` in parallel (real numbers,
@@ -139,14 +144,19 @@ class BatteryParameters:
         Q = positive("Q", Q, "Ah")
         text("name", name)
         n_s = V_nom / cell.V_nom  # V_batt(2)/V_batt(1)
-        n_p = Q / cell.Q          # Q(2)/Q(1)
+        n_p = Q / cell.Q  # Q(2)/Q(1)
         return cls(
-            E_0=cell.E_0 * n_s,        # A3.1
-            R=cell.R * n_s / n_p,      # A3.2
-            K=cell.K * n_s / n_p,      # A3.3
-            A=cell.A * n_s,            # A3.4
-            B=cell.B / n_p,            # A3.5
-            Q=Q, V_nom=V_nom, tau=cell.tau, name=name, cell=cell)
+            E_0=cell.E_0 * n_s,  # A3.1
+            R=cell.R * n_s / n_p,  # A3.2
+            K=cell.K * n_s / n_p,  # A3.3
+            A=cell.A * n_s,  # A3.4
+            B=cell.B / n_p,  # A3.5
+            Q=Q,
+            V_nom=V_nom,
+            tau=cell.tau,
+            name=name,
+            cell=cell,
+        )
 
     @property
     def N_series(self) -> float:
@@ -199,8 +209,10 @@ def _pack_rating(section: str, path: Path | None = None) -> tuple[float, float]:
         if key not in table:
             raise DataFileError(f"{source} missing key {key!r}")
     try:
-        return (number("V_nom", table["V_nom"], 0.0, PACK_V_NOM_MAX, low_open=True, unit="V"),
-                number("Q", table["Q"], 0.0, PACK_Q_MAX, low_open=True, unit="Ah"))
+        return (
+            number("V_nom", table["V_nom"], 0.0, PACK_V_NOM_MAX, low_open=True, unit="V"),
+            number("Q", table["Q"], 0.0, PACK_Q_MAX, low_open=True, unit="Ah"),
+        )
     except ParameterError as exc:
         raise DataFileError(f"{source} {exc}") from None
 
@@ -218,6 +230,7 @@ def thesis_pack_aux() -> BatteryParameters:
 
 
 # --- model, eqs 2.51–2.53 -----------------------------------------------------------
+
 
 class BatteryModel:
     """Eqs 2.51–2.53 with the coefficients precomputed.
@@ -254,13 +267,22 @@ class BatteryModel:
         Q = self.Q
         if not 0.0 <= it < Q:
             raise BatteryDomainError(
-                f"battery it = {it:.6g} Ah is outside [0, {Q:g}) Ah "
-                f"(SOC {100.0 * (1.0 - it / Q):.6g} %)", "it", it, 0.0, Q)
+                f"battery it = {it:.6g} Ah is outside [0, {Q:g}) Ah (SOC {100.0 * (1.0 - it / Q):.6g} %)",
+                "it",
+                it,
+                0.0,
+                Q,
+            )
         if not 0.0 <= V <= self.V_max:
             raise BatteryDomainError(
                 f"battery voltage V = {V:.6g} V is outside [0, {self.V_max:g}] V "
                 f"(i = {i:.6g} A, i* = {i_star:.6g} A, it = {it:.6g} Ah, "
-                f"SOC {100.0 * (1.0 - it / Q):.6g} %)", "V", V, 0.0, self.V_max)
+                f"SOC {100.0 * (1.0 - it / Q):.6g} %)",
+                "V",
+                V,
+                0.0,
+                self.V_max,
+            )
 
     def voltage(self, i: float, i_star: float, it: float) -> float:
         """Terminal voltage (V) of :meth:`terminal_voltage`, checked, as a float.
@@ -308,19 +330,20 @@ def discharge_curve(p: BatteryParameters, current: float, n: int = 200) -> pd.Da
     m = BatteryModel(p)
 
     def v(it):
-        return (p.E_0 - p.R * current - m.KQ / (p.Q - it) * (it + current)
-                + p.A * np.exp(-p.B * it))
+        return p.E_0 - p.R * current - m.KQ / (p.Q - it) * (it + current) + p.A * np.exp(-p.B * it)
 
     v0 = v(0.0)
     if not 0.0 < v0 <= m.V_max:
         raise ParameterError(
             f"current = {current!r} A gives a full-charge voltage {v0:.6g} V outside "
-            f"(0, {m.V_max:g}] V: no discharge curve")
+            f"(0, {m.V_max:g}] V: no discharge curve"
+        )
     it_top = p.Q * (1.0 - 1e-12)
     if not v(it_top) < 0.0:
         raise ParameterError(
             f"current = {current!r} A: the voltage of {p.name or 'this battery'} stays above 0 "
-            f"up to it = Q (K = {p.K:g} too small for the model): no discharge curve")
+            f"up to it = Q (K = {p.K:g} too small for the model): no discharge curve"
+        )
     it_end = brentq(v, 0.0, it_top, xtol=1e-12, rtol=4 * np.finfo(float).eps)
     it = np.linspace(0.0, it_end, n)
     volts = v(it)

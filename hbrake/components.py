@@ -140,20 +140,25 @@ class FocMachine:
         w_e = omega_r + (-dq.a_r * (x.F_qr - F_m[0]) + K_ALIGN * x.F_qr) / x.F_dr
         w_cmd = self.command(t)
         lam_dr = x.F_dr / dq.w_b
-        brake_lim = (regenerative_torque_limit(lam_dr, omega_r, self.P, dq.R_r) if self.guard
-                     else xp.inf)
+        brake_lim = regenerative_torque_limit(lam_dr, omega_r, self.P, dq.R_r) if self.guard else xp.inf
         T_star, dx_w = self.speed.output(w_cmd, omega_r / dq.pole_pairs, x.x_w, brake_lim)
         e_q = i_qs_command(T_star, lam_dr, self.P, self.L_r, self.L_m) - i_qs
         e_d = self.i_ds_ref - i_ds
-        v_qs, v_ds = regulator_voltages(self.regulator, self.L_T, e_q, e_d, x.x_q, x.x_d,
-                                        i_qs, i_ds, w_e)
-        dF = dq.flux_derivatives(x.F_qs, x.F_ds, x.F_qr, x.F_dr, v_qs, v_ds, w_e, omega_r,
-                                 F_m=F_m)
-        out = FocOutputs(T_e=dq.torque(x.F_qs, x.F_ds, i_qs, i_ds),
-                         P_in=1.5 * (v_qs * i_qs + v_ds * i_ds),
-                         p_cu=dq.copper_loss(i_qs, i_ds, i_qr, i_dr), i_qs=i_qs, i_ds=i_ds,
-                         v_qs=v_qs, v_ds=v_ds, omega_e=w_e, T_star=T_star, omega_cmd=w_cmd)
-        return FocState(*dF, dx_w, e_q, e_d), out
+        v_qs, v_ds = regulator_voltages(self.regulator, self.L_T, e_q, e_d, x.x_q, x.x_d, i_qs, i_ds, w_e)
+        dF = dq.flux_derivatives(x.F_qs, x.F_ds, x.F_qr, x.F_dr, v_qs, v_ds, w_e, omega_r, F_m=F_m)
+        out = FocOutputs(
+            T_e=dq.torque(x.F_qs, x.F_ds, i_qs, i_ds),
+            P_in=1.5 * (v_qs * i_qs + v_ds * i_ds),
+            p_cu=dq.copper_loss(i_qs, i_ds, i_qr, i_dr),
+            i_qs=i_qs,
+            i_ds=i_ds,
+            v_qs=v_qs,
+            v_ds=v_ds,
+            omega_e=w_e,
+            T_star=T_star,
+            omega_cmd=w_cmd,
+        )
+        return FocState._make((*dF, dx_w, e_q, e_d)), out
 
     def magnetic_energy(self, x: FocState):
         """Stored magnetic energy (J)."""
@@ -202,8 +207,9 @@ class PluggedMachine:
         dq = self.dq
         F_m = dq.mutual(*x)
         i_qs, i_ds, i_qr, i_dr = dq.currents(*x, F_m)
-        return PlugCurrents(dq.torque(x.F_qs, x.F_ds, i_qs, i_ds),
-                            dq.copper_loss(i_qs, i_ds, i_qr, i_dr), i_qs, i_ds, F_m)
+        return PlugCurrents(
+            dq.torque(x.F_qs, x.F_ds, i_qs, i_ds), dq.copper_loss(i_qs, i_ds, i_qr, i_dr), i_qs, i_ds, F_m
+        )
 
     def evaluate(self, x: FluxState, c: PlugCurrents, V_supply, omega_r):
         """Rates of the fluxes and ``(v_qs, P_in)`` for the supply voltage ``V_supply``."""
@@ -368,22 +374,34 @@ class LoadShaft:
 # --- the energy ledger -------------------------------------------------------------------
 
 
-LEDGER_FLOWS = ("E_in_main", "E_in_aux", "E_cu_main", "E_cu_aux", "E_dl", "E_load",
-                "E_batt_1", "E_batt_2")
-"""The energies the ledger integrates (J): machine inputs, copper losses, drive-line loss,
-load work and battery terminal energies."""
+class LedgerState(NamedTuple):
+    """The energies the ledger integrates (J)."""
 
-LedgerState = NamedTuple("LedgerState", [(n, Any) for n in LEDGER_FLOWS])  # type: ignore[misc]
+    E_in_main: Any
+    """Electrical input of the main machine."""
+    E_in_aux: Any
+    """Electrical input of the auxiliary machine."""
+    E_cu_main: Any
+    """Copper losses of the main machine."""
+    E_cu_aux: Any
+    """Copper losses of the auxiliary machine."""
+    E_dl: Any
+    """Drive-line loss."""
+    E_load: Any
+    """Work against the road load or the constant load."""
+    E_batt_1: Any
+    """Terminal energy delivered by battery 1."""
+    E_batt_2: Any
+    """Terminal energy delivered by battery 2."""
 
 
 @dataclass(frozen=True)
 class Ledger:
-    """Integrates the power flows of the drive (J): the energy balance checks the model."""
+    """The energy flows of the drive, integrated (J): the energy balance checks the model.
+
+    Its rates are the powers (W) the drive assembles from the other components' outputs.
+    """
 
     State: ClassVar = LedgerState
-    ATOL: ClassVar = LedgerState(*(1e-6,) * len(LEDGER_FLOWS))
+    ATOL: ClassVar = LedgerState(*(1e-6,) * len(LedgerState._fields))
     STATIC: ClassVar = ()
-
-    def evaluate(self, x, powers: dict) -> tuple[Any, None]:
-        """Rates: the powers (W) named by :data:`LEDGER_FLOWS` (absent flows are zero)."""
-        return LedgerState(*(powers.get(n, 0.0) for n in LEDGER_FLOWS)), None

@@ -69,12 +69,15 @@ class SpeedController:
     """Power limit (W): |T*| <= P_max/|omega_m| above the base speed; ``inf``: no limit."""
 
     def __post_init__(self):
-        for field, low, low_open, unit in (("K_p", 0.0, True, "N m s/rad"),
-                                           ("K_i", 0.0, False, "N m/rad"),
-                                           ("K_aw", 0.0, False, "1/s"),
-                                           ("T_max", 0.0, True, "N m")):
-            object.__setattr__(self, field, number(field, getattr(self, field), low,
-                                                   low_open=low_open, unit=unit))
+        for field, low, low_open, unit in (
+            ("K_p", 0.0, True, "N m s/rad"),
+            ("K_i", 0.0, False, "N m/rad"),
+            ("K_aw", 0.0, False, "1/s"),
+            ("T_max", 0.0, True, "N m"),
+        ):
+            object.__setattr__(
+                self, field, number(field, getattr(self, field), low, low_open=low_open, unit=unit)
+            )
         object.__setattr__(self, "P_max", positive("P_max", self.P_max, "W", allow_inf=True))
 
     @classmethod
@@ -88,8 +91,9 @@ class SpeedController:
         bandwidth = positive("bandwidth", bandwidth, "rad/s")
         T_max = positive("T_max", T_max, "N m")
         P_max = positive("P_max", P_max, "W", allow_inf=True)
-        K_p, K_i = finite_result(f"J = {J!r}, bandwidth = {bandwidth!r}",
-                                 lambda: (2.0 * bandwidth * J, bandwidth * bandwidth * J))
+        K_p, K_i = finite_result(
+            f"J = {J!r}, bandwidth = {bandwidth!r}", lambda: (2.0 * bandwidth * J, bandwidth * bandwidth * J)
+        )
         if not K_p > 0.0:
             raise ParameterError(f"J = {J!r}, bandwidth = {bandwidth!r}: the gains underflow to 0")
         return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
@@ -115,7 +119,7 @@ class SpeedController:
         return T, self.K_i * e + self.K_aw * (T - T_u)
 
 
-def regenerative_torque_limit(lambda_dr, omega_r, P: int, R_r: float):
+def regenerative_torque_limit(lambda_dr, omega_r, P: float, R_r: float):
     """Largest braking torque that keeps omega_e >= 0 (§3.3.1), in N·m.
 
     Under rotor-flux orientation the slip frequency is
@@ -128,7 +132,7 @@ def regenerative_torque_limit(lambda_dr, omega_r, P: int, R_r: float):
     return 0.75 * P * lambda_dr * lambda_dr * xp.maximum(omega_r, 0.0) / R_r
 
 
-def i_qs_command(T_e_star: float, lambda_dr: float, P: int, L_r: float, L_m: float) -> float:
+def i_qs_command(T_e_star, lambda_dr, P: float, L_r: float, L_m: float):
     """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A)."""
     return 4.0 / (3.0 * P) * L_r / L_m * T_e_star / lambda_dr
 
@@ -138,15 +142,23 @@ def i_ds_command(lambda_dr_star: float, L_m: float) -> float:
     return lambda_dr_star / L_m
 
 
-def regulator_voltages(g: CurrentRegulatorGains, L_T: float, e_q: float, e_d: float,
-                       x_q: float, x_d: float, i_qs: float, i_ds: float, omega_e: float):
+def regulator_voltages(
+    g: CurrentRegulatorGains,
+    L_T: float,
+    e_q: float,
+    e_d: float,
+    x_q: float,
+    x_d: float,
+    i_qs: float,
+    i_ds: float,
+    omega_e: float,
+):
     """Derived eqs 3.9–3.10: PI on the current errors plus decoupling (V).
 
     ``x_q``, ``x_d`` are the integrals of the errors ``e_q``, ``e_d`` (A·s).
     """
     k = g.K_r / g.tau_r
-    return (g.K_r * e_q + k * x_q + omega_e * L_T * i_ds,
-            g.K_r * e_d + k * x_d - omega_e * L_T * i_qs)
+    return (g.K_r * e_q + k * x_q + omega_e * L_T * i_ds, g.K_r * e_d + k * x_d - omega_e * L_T * i_qs)
 
 
 @dataclass(frozen=True)
@@ -177,5 +189,4 @@ class SpeedCommand:
     @property
     def breakpoints(self) -> tuple[float, ...]:
         """Times where the command has a kink (s): end of the ramp, brake, zero command."""
-        return (min(self.t_ramp, self.t_brake), self.t_brake,
-                self.t_brake + self.value_at_brake / self.decel)
+        return (min(self.t_ramp, self.t_brake), self.t_brake, self.t_brake + self.value_at_brake / self.decel)

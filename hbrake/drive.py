@@ -36,10 +36,29 @@ from hbrake.xp import namespace
 PARTS = ("main", "aux", "battery_1", "battery_2", "shaft", "ledger")
 """The drive's parts in state order (absent ones take no states)."""
 
-OUTPUTS = ("T_e_main", "T_e_aux", "omega_e_main", "omega_e_aux", "v_batt_1", "i_batt_1",
-           "v_batt_2", "i_batt_2", "i_qs_main", "i_ds_main", "i_qs_aux", "i_ds_aux",
-           "v_qs_main", "v_ds_main", "v_qs_aux", "T_star", "omega_cmd", "P_in_main",
-           "P_in_aux", "margin_1", "margin_2")
+OUTPUTS = (
+    "T_e_main",
+    "T_e_aux",
+    "omega_e_main",
+    "omega_e_aux",
+    "v_batt_1",
+    "i_batt_1",
+    "v_batt_2",
+    "i_batt_2",
+    "i_qs_main",
+    "i_ds_main",
+    "i_qs_aux",
+    "i_ds_aux",
+    "v_qs_main",
+    "v_ds_main",
+    "v_qs_aux",
+    "T_star",
+    "omega_cmd",
+    "P_in_main",
+    "P_in_aux",
+    "margin_1",
+    "margin_2",
+)
 """The signals :meth:`Drive.evaluate` returns (zero where the part is absent)."""
 
 
@@ -98,8 +117,9 @@ class Drive:
     @cached_property
     def layout(self) -> Layout:
         """The state layout of the parts present."""
-        return Layout(tuple((p, getattr(self, p).State._fields) for p in PARTS
-                            if getattr(self, p) is not None))
+        return Layout(
+            tuple((p, getattr(self, p).State._fields) for p in PARTS if getattr(self, p) is not None)
+        )
 
     def part_state(self, part: str, y):
         """``part``'s named state tuple from a state vector (or a states × times array)."""
@@ -108,12 +128,11 @@ class Drive:
     @property
     def atol(self) -> np.ndarray:
         """Absolute tolerance of every state, in layout order."""
-        return np.concatenate([np.asarray(getattr(self, p).ATOL, float)
-                               for p, _ in self.layout.parts])
+        return np.concatenate([np.asarray(getattr(self, p).ATOL, float) for p, _ in self.layout.parts])
 
     def initial(self, **parts) -> np.ndarray:
         """State vector from each part's state tuple (absent parts of ``parts``: zeros)."""
-        out = []
+        out: list[float] = []
         for p, names in self.layout.parts:
             out.extend(parts[p] if p in parts else (0.0,) * len(names))
         return np.asarray(out, float)
@@ -124,7 +143,7 @@ class Drive:
 
     def evaluate(self, t, y, outputs: bool = True) -> tuple[list, dict[str, Any]]:
         """State rates (layout order) and, with ``outputs``, :data:`OUTPUTS` (else ``{}``)."""
-        xp = namespace(t, y[0])
+        xp = namespace(t, next(iter(y)))
         zero = 0.0 * t
         shaft = self.part_state("shaft", y)
         rates: dict[str, Any] = {}
@@ -147,28 +166,47 @@ class Drive:
         b1 = b2 = None
         rates["battery_1"], b1 = self.battery_1.evaluate(self.part_state("battery_1", y), loads[0])
         if self.battery_2 is not None:
-            rates["battery_2"], b2 = self.battery_2.evaluate(self.part_state("battery_2", y),
-                                                             loads[1])
+            rates["battery_2"], b2 = self.battery_2.evaluate(self.part_state("battery_2", y), loads[1])
         v_aux = P_aux = zero
         if self.aux is not None and c is not None:
             V_supply = b2.V if b2 is not None else self.aux_supply_ratio * b1.V
             rates["aux"], (v_aux, P_aux) = self.aux.evaluate(x_aux, c, V_supply, shaft.omega_r)
         rates["shaft"], s = self.shaft.evaluate(shaft, T_e)
         rates["ledger"] = LedgerState(
-            m.P_in if m else zero, P_aux, m.p_cu if m else zero, c.p_cu if c else zero, s.P_dl,
-            s.P_load, b1.V * b1.i, b2.V * b2.i if b2 else zero)
+            m.P_in if m else zero,
+            P_aux,
+            m.p_cu if m else zero,
+            c.p_cu if c else zero,
+            s.P_dl,
+            s.P_load,
+            b1.V * b1.i,
+            b2.V * b2.i if b2 else zero,
+        )
         dy = [r + zero for p, _ in self.layout.parts for r in rates[p]]
         out: dict[str, Any] = {}
         if outputs:
             out = dict.fromkeys(OUTPUTS, zero)
             if m is not None:
-                out.update(T_e_main=m.T_e, omega_e_main=m.omega_e, i_qs_main=m.i_qs,
-                           i_ds_main=m.i_ds, v_qs_main=m.v_qs, v_ds_main=m.v_ds,
-                           T_star=m.T_star, omega_cmd=m.omega_cmd, P_in_main=m.P_in)
+                out.update(
+                    T_e_main=m.T_e,
+                    omega_e_main=m.omega_e,
+                    i_qs_main=m.i_qs,
+                    i_ds_main=m.i_ds,
+                    v_qs_main=m.v_qs,
+                    v_ds_main=m.v_ds,
+                    T_star=m.T_star,
+                    omega_cmd=m.omega_cmd,
+                    P_in_main=m.P_in,
+                )
             if self.aux is not None and c is not None:
-                out.update(T_e_aux=c.T_e, i_qs_aux=c.i_qs, i_ds_aux=c.i_ds,
-                           omega_e_aux=self.aux.on * self.aux.omega_e + zero, v_qs_aux=v_aux,
-                           P_in_aux=P_aux)
+                out.update(
+                    T_e_aux=c.T_e,
+                    i_qs_aux=c.i_qs,
+                    i_ds_aux=c.i_ds,
+                    omega_e_aux=self.aux.on * self.aux.omega_e + zero,
+                    v_qs_aux=v_aux,
+                    P_in_aux=P_aux,
+                )
             for n, b in ((1, b1), (2, b2)):
                 if b is not None:
                     out.update({f"v_batt_{n}": b.V, f"i_batt_{n}": b.i, f"margin_{n}": b.margin})
@@ -179,7 +217,7 @@ class Drive:
 
         The limits: ``0 ≤ it < Q``, ``0 ≤ V ≤ 2 E_0`` and a deliverable demand (margin ≥ 0).
         """
-        xp = namespace(t, y[0])
+        xp = namespace(t, next(iter(y)))
         _, out = self.evaluate(t, y)
         worst = None
         for n in (1, 2):
@@ -189,18 +227,25 @@ class Drive:
             b = battery.model
             it = self.part_state(f"battery_{n}", y).it
             V = out[f"v_batt_{n}"]
-            for margin in (it / b.Q, 1.0 - it / b.Q, V / b.V_max, 1.0 - V / b.V_max,
-                           out[f"margin_{n}"] / (b.V_max * b.V_max)):
+            for margin in (
+                it / b.Q,
+                1.0 - it / b.Q,
+                V / b.V_max,
+                1.0 - V / b.V_max,
+                out[f"margin_{n}"] / (b.V_max * b.V_max),
+            ):
                 worst = margin if worst is None else xp.minimum(worst, margin)
         return worst
 
     def stored_energies(self, y) -> dict[str, Any]:
         """Kinetic energy and each machine's magnetic energy (J) of a state."""
-        return {"kinetic": self.shaft.kinetic_energy(self.part_state("shaft", y)),
-                "mag_main": (self.main.magnetic_energy(self.part_state("main", y))
-                             if self.main is not None else 0.0),
-                "mag_aux": (self.aux.magnetic_energy(self.part_state("aux", y))
-                            if self.aux is not None else 0.0)}
+        return {
+            "kinetic": self.shaft.kinetic_energy(self.part_state("shaft", y)),
+            "mag_main": (
+                self.main.magnetic_energy(self.part_state("main", y)) if self.main is not None else 0.0
+            ),
+            "mag_aux": (self.aux.magnetic_energy(self.part_state("aux", y)) if self.aux is not None else 0.0),
+        }
 
     @property
     def vehicle(self):

@@ -27,8 +27,7 @@ from hbrake.machine import DqModel
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_platforms", "cpu")
 
-CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR",
-                                Path.home() / ".cache" / "hbrake" / "jax"))
+CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR", Path.home() / ".cache" / "hbrake" / "jax"))
 """JAX's persistent compilation cache (``HBRAKE_CACHE_DIR`` overrides it)."""
 jax.config.update("jax_compilation_cache_dir", str(CACHE_DIR))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
@@ -76,12 +75,22 @@ def _register_dataclass(cls) -> None:
     jax.tree_util.register_pytree_node(cls, flatten, unflatten)
 
 
-_register_slots(DqModel, ("w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs",
-                          "R_s", "R_r"))
+_register_slots(DqModel, ("w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs", "R_s", "R_r"))
 _register_slots(BatteryModel, ("E_0", "R", "A", "B", "Q", "KQ", "Q_10", "inv_tau", "V_max"))
-for _cls in (SpeedController, CurrentRegulatorGains, SpeedCommand, c.FocMachine,
-             c.PluggedMachine, c.Battery, c.VehicleShaft, c.LoadShaft, c.Ledger,
-             c.PowerCoupling, c.ThesisCoupling, Drive):
+for _cls in (
+    SpeedController,
+    CurrentRegulatorGains,
+    SpeedCommand,
+    c.FocMachine,
+    c.PluggedMachine,
+    c.Battery,
+    c.VehicleShaft,
+    c.LoadShaft,
+    c.Ledger,
+    c.PowerCoupling,
+    c.ThesisCoupling,
+    Drive,
+):
     _register_dataclass(_cls)
 
 
@@ -140,17 +149,33 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver):
     def domain(t, y, args, **kwargs):
         return args.domain_margin(t, y)
 
-    event = diffrax.Event([crossing(k) for k in range(MAX_CROSSINGS)] + [domain],
-                          root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
+    event = diffrax.Event(
+        [crossing(k) for k in range(MAX_CROSSINGS)] + [domain],
+        root_finder=optx.Newton(rtol=1e-12, atol=1e-12),
+    )
     return diffrax.diffeqsolve(
-        diffrax.ODETerm(_rates_term), solver, t0, t1, None, y0, args=drive,
+        diffrax.ODETerm(_rates_term),
+        solver,
+        t0,
+        t1,
+        None,
+        y0,
+        args=drive,
         saveat=diffrax.SaveAt(t1=True, dense=True),
         stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
-        event=event, max_steps=MAX_STEPS, throw=False)
+        event=event,
+        max_steps=MAX_STEPS,
+        throw=False,
+    )
 
 
-SOLVERS = {"tsit5": diffrax.Tsit5, "kvaerno5": diffrax.Kvaerno5, "kvaerno3": diffrax.Kvaerno3,
-           "dopri8": diffrax.Dopri8, "bosh3": diffrax.Bosh3}
+SOLVERS = {
+    "tsit5": diffrax.Tsit5,
+    "kvaerno5": diffrax.Kvaerno5,
+    "kvaerno3": diffrax.Kvaerno3,
+    "dopri8": diffrax.Dopri8,
+    "bosh3": diffrax.Bosh3,
+}
 """The diffrax solvers the benchmark measures (explicit: Tsit5, Dopri8, Bosh3; implicit
 with an autodiff Jacobian: Kvaerno3, Kvaerno5)."""
 
@@ -168,18 +193,30 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
     ended it, ``"domain"`` for the domain margin, or ``None``.
     """
     slots = list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
-    sol = solve_segment(device(drive), jnp.asarray(y0), t0, t1,
-                        jnp.array([k for _, k, _ in slots]),
-                        jnp.array([lv for _, _, lv in slots], jnp.float64), rtol,
-                        jnp.asarray(drive.atol), solver=solver)
+    sol = solve_segment(
+        device(drive),
+        jnp.asarray(y0),
+        t0,
+        t1,
+        jnp.array([k for _, k, _ in slots]),
+        jnp.array([lv for _, _, lv in slots], jnp.float64),
+        rtol,
+        jnp.asarray(drive.atol),
+        solver=solver,
+    )
     fired = None
     if sol.event_mask is not None:
         mask = [bool(m) for m in sol.event_mask]
         names = [n for n, _, _ in slots] + ["domain"]
         fired = next((n for n, hit in zip(names, mask, strict=True) if hit), None)
-    return (float(sol.ts[-1]), np.asarray(sol.ys[-1]),
-            lambda ts: np.asarray(dense_states(sol, jnp.asarray(ts))), fired,
-            int(sol.stats["num_steps"]), sol.result)
+    return (
+        float(sol.ts[-1]),
+        np.asarray(sol.ys[-1]),
+        lambda ts: np.asarray(dense_states(sol, jnp.asarray(ts))),
+        fired,
+        int(sol.stats["num_steps"]),
+        sol.result,
+    )
 
 
 @jax.jit

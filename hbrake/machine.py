@@ -76,9 +76,18 @@ class InductionMachineParameters:
 
     def __post_init__(self):
         # Finite positive numbers (a string such as '220' is refused), stored as floats.
-        for field, unit in (("V_ll_rms", "V"), ("R_s", "Ω"), ("R_r", "Ω"), ("X_ls", "Ω"),
-                            ("X_lr", "Ω"), ("X_m", "Ω"), ("f_b", "Hz"), ("T_b", "N m"),
-                            ("I_b", "A"), ("J", "kg m^2")):
+        for field, unit in (
+            ("V_ll_rms", "V"),
+            ("R_s", "Ω"),
+            ("R_r", "Ω"),
+            ("X_ls", "Ω"),
+            ("X_lr", "Ω"),
+            ("X_m", "Ω"),
+            ("f_b", "Hz"),
+            ("T_b", "N m"),
+            ("I_b", "A"),
+            ("J", "kg m^2"),
+        ):
             object.__setattr__(self, field, positive(field, getattr(self, field), unit))
         object.__setattr__(self, "P", integer("P", self.P, 2, 1000, even=True))
         text("name", self.name)
@@ -136,7 +145,7 @@ class InductionMachineParameters:
     @property
     def L_T(self) -> float:
         """Transient (Thevenin) inductance (L_s L_r − L_m²)/L_r, eq. A4.18 (H)."""
-        return (self.L_s * self.L_r - self.L_m ** 2) / self.L_r
+        return (self.L_s * self.L_r - self.L_m**2) / self.L_r
 
     @property
     def L_T_approx(self) -> float:
@@ -162,16 +171,19 @@ class InductionMachineParameters:
 def thesis_table_ii() -> InductionMachineParameters:
     """The 50-hp main traction motor (Table II), J from the register."""
     return InductionMachineParameters.from_toml(
-        DATA_DIR / "table_ii_50hp.toml", assumptions.number_value("machine_main.J"), "50-hp main motor")
+        DATA_DIR / "table_ii_50hp.toml", assumptions.number_value("machine_main.J"), "50-hp main motor"
+    )
 
 
 def thesis_table_iii() -> InductionMachineParameters:
     """The 3-hp auxiliary motor (Table III), J from the register."""
     return InductionMachineParameters.from_toml(
-        DATA_DIR / "table_iii_3hp.toml", assumptions.number_value("machine_aux.J"), "3-hp auxiliary motor")
+        DATA_DIR / "table_iii_3hp.toml", assumptions.number_value("machine_aux.J"), "3-hp auxiliary motor"
+    )
 
 
 # --- transforms, eqs 2.21–2.24 -------------------------------------------------------
+
 
 def K_s(theta: float) -> np.ndarray:
     """Amplitude-invariant abc → qd0 transform of eq. 2.22 for a frame at angle ``theta``.
@@ -179,21 +191,25 @@ def K_s(theta: float) -> np.ndarray:
     Rows are (q, d, 0); ``theta = 0`` is the stationary frame (the thesis's αβ0).
     """
     a = 2.0 * math.pi / 3.0
-    return (2.0 / 3.0) * np.array([
-        [math.cos(theta), math.cos(theta - a), math.cos(theta + a)],
-        [math.sin(theta), math.sin(theta - a), math.sin(theta + a)],
-        [0.5, 0.5, 0.5],
-    ])
+    return (2.0 / 3.0) * np.array(
+        [
+            [math.cos(theta), math.cos(theta - a), math.cos(theta + a)],
+            [math.sin(theta), math.sin(theta - a), math.sin(theta + a)],
+            [0.5, 0.5, 0.5],
+        ]
+    )
 
 
 def K_s_inv(theta: float) -> np.ndarray:
     """Inverse transform qd0 → abc, eq. 2.23."""
     a = 2.0 * math.pi / 3.0
-    return np.array([
-        [math.cos(theta), math.sin(theta), 1.0],
-        [math.cos(theta - a), math.sin(theta - a), 1.0],
-        [math.cos(theta + a), math.sin(theta + a), 1.0],
-    ])
+    return np.array(
+        [
+            [math.cos(theta), math.sin(theta), 1.0],
+            [math.cos(theta - a), math.sin(theta - a), 1.0],
+            [math.cos(theta + a), math.sin(theta + a), 1.0],
+        ]
+    )
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -220,14 +236,14 @@ def power_qd0(v_qd0, i_qd0) -> float:
 
 # --- dq flux-linkage state model, eqs 2.33–2.50 ---------------------------------------
 
+
 class DqModel:
     """Eqs 2.33–2.50 with the coefficients precomputed (plain floats: fast right-hand sides).
 
     ``F = (F_qs, F_ds, F_qr, F_dr)`` in volts (flux linkage per second).
     """
 
-    __slots__ = ("p", "w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs",
-                 "R_s", "R_r")
+    __slots__ = ("p", "w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs", "R_s", "R_r")
 
     def __init__(self, p: InductionMachineParameters):
         self.p = p
@@ -241,8 +257,10 @@ class DqModel:
 
     def mutual(self, F_qs, F_ds, F_qr, F_dr):
         """Magnetising flux linkages per second (F_qm, F_dm), eqs 2.37–2.38."""
-        return (self.X_ml * (F_qs / self.X_ls + F_qr / self.X_lr),
-                self.X_ml * (F_ds / self.X_ls + F_dr / self.X_lr))
+        return (
+            self.X_ml * (F_qs / self.X_ls + F_qr / self.X_lr),
+            self.X_ml * (F_ds / self.X_ls + F_dr / self.X_lr),
+        )
 
     def currents(self, F_qs, F_ds, F_qr, F_dr, F_m=None):
         """(i_qs, i_ds, i_qr, i_dr) from flux linkages, eqs 2.40–2.43 (corrected: F_dm on d).
@@ -250,21 +268,28 @@ class DqModel:
         ``F_m = (F_qm, F_dm)`` may be passed when already computed.
         """
         F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
-        return ((F_qs - F_qm) / self.X_ls, (F_ds - F_dm) / self.X_ls,
-                (F_qr - F_qm) / self.X_lr, (F_dr - F_dm) / self.X_lr)
+        return (
+            (F_qs - F_qm) / self.X_ls,
+            (F_ds - F_dm) / self.X_ls,
+            (F_qr - F_qm) / self.X_lr,
+            (F_dr - F_dm) / self.X_lr,
+        )
 
-    def flux_derivatives(self, F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, omega_r,
-                         v_qr=0.0, v_dr=0.0, F_m=None):
+    def flux_derivatives(
+        self, F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, omega_r, v_qr=0.0, v_dr=0.0, F_m=None
+    ):
         """dF/dt of eqs 2.46–2.49 (derived signs) in a frame rotating at ``omega_e``.
 
         ``F_m = (F_qm, F_dm)`` may be passed when already computed.
         """
         F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
         w_b, w_sl = self.w_b, omega_e - omega_r
-        return (w_b * v_qs - omega_e * F_ds - self.a_s * (F_qs - F_qm),
-                w_b * v_ds + omega_e * F_qs - self.a_s * (F_ds - F_dm),
-                w_b * v_qr - w_sl * F_dr - self.a_r * (F_qr - F_qm),
-                w_b * v_dr + w_sl * F_qr - self.a_r * (F_dr - F_dm))
+        return (
+            w_b * v_qs - omega_e * F_ds - self.a_s * (F_qs - F_qm),
+            w_b * v_ds + omega_e * F_qs - self.a_s * (F_ds - F_dm),
+            w_b * v_qr - w_sl * F_dr - self.a_r * (F_qr - F_qm),
+            w_b * v_dr + w_sl * F_qr - self.a_r * (F_dr - F_dm),
+        )
 
     def torque(self, F_qs, F_ds, i_qs, i_ds):
         """Electromagnetic torque 3/2 · P/2 · (ψ_ds i_qs − ψ_qs i_ds) (N·m)."""
@@ -298,12 +323,14 @@ class DqModel:
         w_b, X_ml, a_s, a_r = self.w_b, self.X_ml, self.a_s, self.a_r
         ks, kr = X_ml / self.X_ls, X_ml / self.X_lr
         w_sl = omega_e - omega_r
-        A = np.array([
-            [-a_s * (1 - ks), -omega_e, a_s * kr, 0.0],
-            [omega_e, -a_s * (1 - ks), 0.0, a_s * kr],
-            [a_r * ks, 0.0, -a_r * (1 - kr), -w_sl],
-            [0.0, a_r * ks, w_sl, -a_r * (1 - kr)],
-        ])
+        A = np.array(
+            [
+                [-a_s * (1 - ks), -omega_e, a_s * kr, 0.0],
+                [omega_e, -a_s * (1 - ks), 0.0, a_s * kr],
+                [a_r * ks, 0.0, -a_r * (1 - kr), -w_sl],
+                [0.0, a_r * ks, w_sl, -a_r * (1 - kr)],
+            ]
+        )
         B = np.array([[w_b, 0.0], [0.0, w_b], [0.0, 0.0], [0.0, 0.0]])
         return A, B
 
@@ -327,6 +354,7 @@ class DqModel:
 
 # --- steady-state equivalent circuits, eqs 2.19–2.20 ---------------------------------
 
+
 def _slip_check(s: float) -> float:
     s = number("s", s)
     if s == 0.0:
@@ -346,15 +374,19 @@ def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) ->
     """
     V1, s = _circuit_inputs(p, V1, s)
     w_s = p.omega_sync_mech
-    return finite_result(f"V1 = {V1!r}, s = {s!r}", lambda: (
-        3.0 / w_s * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r / s))
+    return finite_result(
+        f"V1 = {V1!r}, s = {s!r}",
+        lambda: 3.0 / w_s * V1**2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r / s,
+    )
 
 
 def power_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
     """Eq. 2.19: approximate-circuit mechanical power (W)."""
     V1, s = _circuit_inputs(p, V1, s)
-    return finite_result(f"V1 = {V1!r}, s = {s!r}", lambda: (
-        3.0 * V1 ** 2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r * (1 - s) / s))
+    return finite_result(
+        f"V1 = {V1!r}, s = {s!r}",
+        lambda: 3.0 * V1**2 / ((p.R_s + p.R_r / s) ** 2 + (p.X_ls + p.X_lr) ** 2) * p.R_r * (1 - s) / s,
+    )
 
 
 def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float | None = None):
@@ -380,13 +412,23 @@ def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float |
     return finite_result(f"V1 = {V1!r}, s = {s!r}, f = {f!r}", compute)
 
 
-
 # --- direct simulation at a fixed supply (free acceleration, locked rotor) -------------
 
-def simulate_fixed_supply(p: InductionMachineParameters, v_qs: float, v_ds: float,
-                          omega_e: float, t_end: float, *, T_L: float = 0.0,
-                          locked_omega_r: float | None = None, y0=None,
-                          rtol: float = 1e-9, atol: float = 1e-9, max_step: float = np.inf):
+
+def simulate_fixed_supply(
+    p: InductionMachineParameters,
+    v_qs: float,
+    v_ds: float,
+    omega_e: float,
+    t_end: float,
+    *,
+    T_L: float = 0.0,
+    locked_omega_r: float | None = None,
+    y0=None,
+    rtol: float = 1e-9,
+    atol: float = 1e-9,
+    max_step: float = np.inf,
+):
     """Integrate eqs 2.46–2.50 at constant dq voltages and frame speed.
 
     With ``locked_omega_r`` the rotor is held at that electrical speed. The state is
@@ -400,21 +442,30 @@ def simulate_fixed_supply(p: InductionMachineParameters, v_qs: float, v_ds: floa
     J = p.J
 
     def rhs(t, y):
-        F_qs, F_ds, F_qr, F_dr, w_r = y[0], y[1], y[2], y[3], y[4]
+        F_qs, F_ds, F_qr, F_dr, w_r, _, _ = y
         if locked_omega_r is not None:
             w_r = locked_omega_r
         i_qs, i_ds, i_qr, i_dr = m.currents(F_qs, F_ds, F_qr, F_dr)
-        d = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r)
-        dw = 0.0 if locked_omega_r is not None else m.speed_derivative(
-            m.torque(F_qs, F_ds, i_qs, i_ds), T_L, J)
-        return (d[0], d[1], d[2], d[3], dw, 1.5 * (v_qs * i_qs + v_ds * i_ds),
-                m.copper_loss(i_qs, i_ds, i_qr, i_dr))
+        dF = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r)
+        dw = (
+            0.0
+            if locked_omega_r is not None
+            else m.speed_derivative(m.torque(F_qs, F_ds, i_qs, i_ds), T_L, J)
+        )
+        return (
+            *dF,
+            dw,
+            1.5 * (v_qs * i_qs + v_ds * i_ds),
+            m.copper_loss(i_qs, i_ds, i_qr, i_dr),
+        )
 
     if y0 is None:
         y0 = (0.0, 0.0, 0.0, 0.0, locked_omega_r or 0.0, 0.0, 0.0)
-    sol = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
-                    dense_output=True, max_step=max_step)
+    sol = solve_ivp(
+        rhs, (0.0, t_end), y0, method="DOP853", rtol=rtol, atol=atol, dense_output=True, max_step=max_step
+    )
     if not sol.success:
-        raise RuntimeError(f"dq model integration failed at t = {sol.t[-1]:.6g} s, "
-                           f"state {sol.y[:, -1]}: {sol.message}")
+        raise RuntimeError(
+            f"dq model integration failed at t = {sol.t[-1]:.6g} s, state {sol.y[:, -1]}: {sol.message}"
+        )
     return sol

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Any
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
+from cycler import cycler
 
 # Okabe & Ito (2008) colour-blind-safe palette, in a fixed order.
 COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
@@ -35,7 +37,7 @@ SERIES = {
 }
 """Fixed line styles of the braking series: hybrid, regenerative, plugging, command."""
 
-_RC = {
+_RC: Any = {
     "figure.figsize": (7.0, 4.0),
     "figure.dpi": 100,
     "savefig.dpi": 150,
@@ -50,7 +52,7 @@ _RC = {
     "grid.alpha": 0.35,
     "grid.linestyle": "-",
     "grid.linewidth": 0.6,
-    "axes.prop_cycle": mpl.cycler(color=list(COLOURS)),
+    "axes.prop_cycle": cycler(color=list(COLOURS)),
     "lines.linewidth": 1.6,
     "legend.frameon": True,
     "legend.framealpha": 0.85,

@@ -20,19 +20,31 @@ from scipy.optimize import brentq
 
 from hbrake import assumptions, metrics
 from hbrake._validate import ParameterError, number
-from hbrake.battery import BatteryModel, it_from_soc, thesis_pack_aux, thesis_pack_main
-from hbrake.components import (COUPLINGS, Battery, BatteryState, FluxState, FocMachine,
-                               FocState, LoadShaft, PluggedMachine, ShaftState, VehicleShaft)
-from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController, i_ds_command
+from hbrake.battery import BatteryModel, thesis_pack_aux, thesis_pack_main
+from hbrake.components import (
+    COUPLINGS,
+    Battery,
+    BatteryState,
+    FluxState,
+    FocMachine,
+    FocState,
+    LoadShaft,
+    PluggedMachine,
+    ShaftState,
+    VehicleShaft,
+)
+from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive, SimulationError
 from hbrake.machine import DqModel, InductionMachineParameters, thesis_table_ii, thesis_table_iii
 from hbrake.simulate import ENGINES, Crossing, Phase, Segment, simulate
 from hbrake.vehicle import thesis_table_i, vehicle_speed
 
 SCENARIOS = ("plug", "regen", "hybrid")
-SECTIONS = {"plug": ("plug", "machine_aux"),
-            "regen": ("foc", "machine_main"),
-            "hybrid": ("foc", "hybrid", "machine_main", "machine_aux")}
+SECTIONS = {
+    "plug": ("plug", "machine_aux"),
+    "regen": ("foc", "machine_main"),
+    "hybrid": ("foc", "hybrid", "machine_main", "machine_aux"),
+}
 FIELD_AT_REST = 0.01
 """|omega_e| (rad/s) below which the field counts as standing still (slip undefined)."""
 T_LIMIT = 60.0
@@ -59,8 +71,9 @@ def resolve(scenario: str, overrides: dict | None = None) -> dict:
     values = {k: e.value for k, e in ent.items()}
     for key, text in (overrides or {}).items():
         if key not in ent:
-            raise ParameterError(f"unknown parameter {key!r} for scenario {scenario} "
-                                 f"(allowed: {', '.join(ent)})")
+            raise ParameterError(
+                f"unknown parameter {key!r} for scenario {scenario} (allowed: {', '.join(ent)})"
+            )
         values[key] = ent[key].parse(text)
     return values
 
@@ -79,8 +92,9 @@ class Result:
 
     def to_json(self) -> str:
         """The metrics as one JSON object (NaN becomes null)."""
-        clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                 for k, v in self.metrics.items()}
+        clean = {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in self.metrics.items()
+        }
         return json.dumps(clean, sort_keys=True)
 
 
@@ -97,22 +111,29 @@ def _foc_machine(v: dict, J_total: float) -> FocMachine:
     lam_rated = m.L_m / m.L_s * m.V_phase_peak / m.omega_b
     return FocMachine(
         dq=DqModel(m),
-        speed=SpeedController.from_bandwidth(J_total, v["foc.speed_bandwidth"],
-                                             v["foc.T_max"], v["foc.P_max"]),
+        speed=SpeedController.from_bandwidth(
+            J_total, v["foc.speed_bandwidth"], v["foc.T_max"], v["foc.P_max"]
+        ),
         regulator=CurrentRegulatorGains.from_pole_placement(m.L_T, v["foc.f_1"]),
-        command=SpeedCommand(v["foc.omega_m_cmd"], v["foc.t_ramp"], v["foc.t_brake"],
-                             v["foc.decel_cmd"]),
+        command=SpeedCommand(v["foc.omega_m_cmd"], v["foc.t_ramp"], v["foc.t_brake"], v["foc.decel_cmd"]),
         lambda_dr_star=v["foc.flux_pu"] * lam_rated,
-        L_T=m.L_T, L_r=m.L_r, L_m=m.L_m, P=float(m.P), guard=v["foc.omega_e_guard"] == "on")
+        L_T=m.L_T,
+        L_r=m.L_r,
+        L_m=m.L_m,
+        P=float(m.P),
+        guard=v["foc.omega_e_guard"] == "on",
+    )
 
 
 def build(scenario: str, v: dict) -> Drive:
     """The :class:`~hbrake.drive.Drive` of ``scenario`` at t = 0 for resolved inputs ``v``."""
     if scenario == "plug":
         m = _aux_machine(v, 0.0)  # R_ext is switched in at the brake command (plan)
-        return Drive(battery_1=Battery(BatteryModel(thesis_pack_aux()), COUPLINGS[v["plug.coupling"]]),
-                     aux=PluggedMachine(DqModel(m), v["plug.voltage_ratio"], m.omega_b, 1.0),
-                     shaft=LoadShaft(m.J, v["plug.load_pu"] * m.T_b, m.P / 2.0))
+        return Drive(
+            battery_1=Battery(BatteryModel(thesis_pack_aux()), COUPLINGS[v["plug.coupling"]]),
+            aux=PluggedMachine(DqModel(m), v["plug.voltage_ratio"], m.omega_b, 1.0),
+            shaft=LoadShaft(m.J, v["plug.load_pu"] * m.T_b, m.P / 2.0),
+        )
     veh = thesis_table_i()
     coupling = COUPLINGS[v["foc.coupling"]]
     pack_main = thesis_pack_main()
@@ -120,19 +141,24 @@ def build(scenario: str, v: dict) -> Drive:
     J_main = v["machine_main.J"]
     P_main = thesis_table_ii().P
     if scenario == "regen":
-        return Drive(battery_1=battery_1, main=_foc_machine(v, J_main + veh.J_shaft),
-                     shaft=VehicleShaft(veh, J_main, P_main / 2.0))
+        return Drive(
+            battery_1=battery_1,
+            main=_foc_machine(v, J_main + veh.J_shaft),
+            shaft=VehicleShaft(veh, J_main, P_main / 2.0),
+        )
     aux_m = _aux_machine(v, v["hybrid.R_ext"] * v["hybrid.R_ext_referred"])
     if aux_m.P != P_main:
         raise ParameterError("the machines on one shaft must have the same number of poles")
     pack_aux = thesis_pack_aux()
     separate = v["hybrid.aux_supply"] == "pack"
-    return Drive(battery_1=battery_1, main=_foc_machine(v, J_main + aux_m.J + veh.J_shaft),
-                 aux=PluggedMachine(DqModel(aux_m), v["hybrid.voltage_ratio"],
-                                    -aux_m.omega_b, 0.0),
-                 battery_2=Battery(BatteryModel(pack_aux), coupling) if separate else None,
-                 aux_supply_ratio=1.0 if separate else pack_aux.V_nom / pack_main.V_nom,
-                 shaft=VehicleShaft(veh, J_main + aux_m.J, P_main / 2.0))
+    return Drive(
+        battery_1=battery_1,
+        main=_foc_machine(v, J_main + aux_m.J + veh.J_shaft),
+        aux=PluggedMachine(DqModel(aux_m), v["hybrid.voltage_ratio"], -aux_m.omega_b, 0.0),
+        battery_2=Battery(BatteryModel(pack_aux), coupling) if separate else None,
+        aux_supply_ratio=1.0 if separate else pack_aux.V_nom / pack_main.V_nom,
+        shaft=VehicleShaft(veh, J_main + aux_m.J, P_main / 2.0),
+    )
 
 
 # --- initial states ---------------------------------------------------------------
@@ -168,7 +194,8 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
         if f(0.5 * w_b) < 0.0:
             raise SimulationError(
                 f"at t = 0 s: no loaded steady state: the machine cannot carry "
-                f"{shaft.T_L:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)")
+                f"{shaft.T_L:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)"
+            )
         w_r = brentq(f, 0.5 * w_b, w_b, xtol=1e-13)
         _, F, i = torque_at(w_r, v_qs)
         i_new = 1.5 * k * i[0] if drive.battery_1.coupling.name == "power" else i[0]
@@ -178,8 +205,7 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
         V = V_new
     else:
         raise SimulationError("plug initial steady state did not converge")
-    return drive.initial(aux=FluxState(*F), shaft=ShaftState(w_r, 0.0),
-                         battery_1=BatteryState(i_new, it))
+    return drive.initial(aux=FluxState(*F), shaft=ShaftState(w_r, 0.0), battery_1=BatteryState(i_new, it))
 
 
 def foc_initial_state(drive: Drive, soc0: float) -> np.ndarray:
@@ -191,8 +217,10 @@ def foc_initial_state(drive: Drive, soc0: float) -> np.ndarray:
     # Integrator holding v_ds = R_s i_ds in steady state (v = K_r x / tau_r).
     x_d = dq.R_s * i_ds * main.regulator.tau_r / main.regulator.K_r
     b1 = drive.battery_1.model
-    parts = {"main": FocState(0.0, (dq.X_ls + X_m) * i_ds, 0.0, X_m * i_ds, 0.0, 0.0, x_d),
-             "battery_1": BatteryState(1.5 * dq.R_s * i_ds ** 2 / b1.p.V_nom, (1.0 - soc0) * b1.Q)}
+    parts = {
+        "main": FocState(0.0, (dq.X_ls + X_m) * i_ds, 0.0, X_m * i_ds, 0.0, 0.0, x_d),
+        "battery_1": BatteryState(1.5 * dq.R_s * i_ds**2 / b1.p.V_nom, (1.0 - soc0) * b1.Q),
+    }
     if drive.battery_2 is not None:
         parts["battery_2"] = BatteryState(0.0, (1.0 - soc0) * drive.battery_2.model.Q)
     return drive.initial(**parts)
@@ -213,9 +241,16 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
             m = aux.dq.p.with_external_rotor_resistance(v["plug.R_ext"])
             return d.replace(aux=dataclasses.replace(aux, dq=DqModel(m), omega_e=-aux.omega_e))
 
-        return [Phase("motoring", t_brake, {"t_end": "plugging"}),
-                Phase("plugging", t_brake + T_LIMIT, {"standstill": None},
-                      (Crossing("standstill", "shaft.omega_r", 0.0),), plug)], ()
+        return [
+            Phase("motoring", t_brake, {"t_end": "plugging"}),
+            Phase(
+                "plugging",
+                t_brake + T_LIMIT,
+                {"standstill": None},
+                (Crossing("standstill", "shaft.omega_r", 0.0),),
+                plug,
+            ),
+        ], ()
     t_brake = v["foc.t_brake"]
     assert drive.main is not None
     # "When the speed of the vehicle is nearly zero the supply to the machine is cut off"
@@ -235,11 +270,13 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
     if frac >= 1.0:
         return [Phase("accelerating", t_brake, {"t_end": "hybrid braking"}), hybrid], kinks
     k = drive.layout.index("shaft.omega_r")
-    regen = Phase("regenerative braking", t_brake + T_LIMIT,
-                  {"standstill": None, "engage": "hybrid braking"},
-                  (stop, Crossing("engage", "shaft.omega_r", lambda y: frac * y[k])))
-    return [Phase("accelerating", t_brake, {"t_end": "regenerative braking"}), regen,
-            hybrid], kinks
+    regen = Phase(
+        "regenerative braking",
+        t_brake + T_LIMIT,
+        {"standstill": None, "engage": "hybrid braking"},
+        (stop, Crossing("engage", "shaft.omega_r", lambda y: frac * y[k])),
+    )
+    return [Phase("accelerating", t_brake, {"t_end": "regenerative braking"}), regen, hybrid], kinks
 
 
 # --- sampling -------------------------------------------------------------------------
@@ -260,12 +297,11 @@ def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
         outs.append(out)
         on.append(np.full(t.size, seg.drive.aux is not None and seg.drive.aux.on > 0.0))
     keys = outs[0].keys()
-    O = {k: np.concatenate([np.broadcast_to(o[k], ts[n].shape) for n, o in enumerate(outs)])
-         for k in keys}
-    return np.concatenate(ts), np.concatenate(ys, axis=1), O, np.concatenate(on)
+    sig = {k: np.concatenate([np.broadcast_to(o[k], ts[n].shape) for n, o in enumerate(outs)]) for k in keys}
+    return np.concatenate(ts), np.concatenate(ys, axis=1), sig, np.concatenate(on)
 
 
-def _frame(drive: Drive, t, Y, O, aux_on, t_stop, t_after) -> pd.DataFrame:
+def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
     """The result's time series, with the hold after the supply cut appended."""
     shaft = drive.part_state("shaft", Y)
     w_r = shaft.omega_r
@@ -281,42 +317,42 @@ def _frame(drive: Drive, t, Y, O, aux_on, t_stop, t_after) -> pd.DataFrame:
             return np.where(np.abs(w_e) > FIELD_AT_REST, (w_e - w_r) / w_e, np.nan)
 
     def col(name, present):
-        return O[name] if present else nan
+        return sig[name] if present else nan
 
     b1 = drive.battery_1.model
-    df = pd.DataFrame({
-        "time_s": t,
-        "omega_r_elec_rad_s": w_r,
-        "omega_m_rad_s": w_m,
-        "omega_cmd_rad_s": col("omega_cmd", has_main),
-        "vehicle_speed_m_s": vehicle_speed(veh, w_m) if veh is not None else nan,
-        "T_e_main_Nm": col("T_e_main", has_main),
-        "T_e_aux_Nm": col("T_e_aux", has_aux),
-        "T_e_total_Nm": O["T_e_main"] + O["T_e_aux"],
-        "omega_e_main_rad_s": col("omega_e_main", has_main),
-        "omega_e_aux_rad_s": np.where(aux_on, O["omega_e_aux"], np.nan) if has_aux else nan,
-        "v_batt_V": O["v_batt_1"],
-        "i_batt_A": O["i_batt_1"],
-        "p_batt_W": O["v_batt_1"] * O["i_batt_1"],
-        "soc_pct": 100.0 * (1.0 - drive.part_state("battery_1", Y).it / b1.Q),
-        "slip_main": slip(O["omega_e_main"]) if has_main else nan,
-        "slip_aux": np.where(aux_on, slip(O["omega_e_aux"]), np.nan) if has_aux else nan,
-        "i_qs_main_A": col("i_qs_main", has_main),
-        "i_ds_main_A": col("i_ds_main", has_main),
-        "i_qs_aux_A": col("i_qs_aux", has_aux),
-        "v_qs_main_V": col("v_qs_main", has_main),
-        "v_ds_main_V": col("v_ds_main", has_main),
-        "p_in_main_W": col("P_in_main", has_main),
-        "p_in_aux_W": col("P_in_aux", has_aux),
-    })
+    df = pd.DataFrame(
+        {
+            "time_s": t,
+            "omega_r_elec_rad_s": w_r,
+            "omega_m_rad_s": w_m,
+            "omega_cmd_rad_s": col("omega_cmd", has_main),
+            "vehicle_speed_m_s": vehicle_speed(veh, w_m) if veh is not None else nan,
+            "T_e_main_Nm": col("T_e_main", has_main),
+            "T_e_aux_Nm": col("T_e_aux", has_aux),
+            "T_e_total_Nm": sig["T_e_main"] + sig["T_e_aux"],
+            "omega_e_main_rad_s": col("omega_e_main", has_main),
+            "omega_e_aux_rad_s": np.where(aux_on, sig["omega_e_aux"], np.nan) if has_aux else nan,
+            "v_batt_V": sig["v_batt_1"],
+            "i_batt_A": sig["i_batt_1"],
+            "p_batt_W": sig["v_batt_1"] * sig["i_batt_1"],
+            "soc_pct": 100.0 * (1.0 - drive.part_state("battery_1", Y).it / b1.Q),
+            "slip_main": slip(sig["omega_e_main"]) if has_main else nan,
+            "slip_aux": np.where(aux_on, slip(sig["omega_e_aux"]), np.nan) if has_aux else nan,
+            "i_qs_main_A": col("i_qs_main", has_main),
+            "i_ds_main_A": col("i_ds_main", has_main),
+            "i_qs_aux_A": col("i_qs_aux", has_aux),
+            "v_qs_main_V": col("v_qs_main", has_main),
+            "v_ds_main_V": col("v_ds_main", has_main),
+            "p_in_main_W": col("P_in_main", has_main),
+            "p_in_aux_W": col("P_in_aux", has_aux),
+        }
+    )
     if drive.battery_2 is not None:
-        df["v_batt2_V"] = O["v_batt_2"]
-        df["i_batt2_A"] = O["i_batt_2"]
-        df["soc2_pct"] = 100.0 * (1.0 - drive.part_state("battery_2", Y).it
-                                  / drive.battery_2.model.Q)
+        df["v_batt2_V"] = sig["v_batt_2"]
+        df["i_batt2_A"] = sig["i_batt_2"]
+        df["soc2_pct"] = 100.0 * (1.0 - drive.part_state("battery_2", Y).it / drive.battery_2.model.Q)
     if t_after > 0.0:
-        df = pd.concat([df, _hold(drive, Y[:, -1], t_stop, t_after, df.columns)],
-                       ignore_index=True)
+        df = pd.concat([df, _hold(drive, Y[:, -1], t_stop, t_after, df.columns)], ignore_index=True)
     return df
 
 
@@ -325,11 +361,20 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
     t = np.linspace(t_stop, t_stop + t_after, 51)[1:]
     df = pd.DataFrame(0.0, index=range(t.size), columns=columns)
     df["time_s"] = t
-    for col in ("omega_cmd_rad_s", "omega_e_main_rad_s", "omega_e_aux_rad_s", "slip_main",
-                "slip_aux", "v_qs_main_V", "v_ds_main_V"):
+    for col in (
+        "omega_cmd_rad_s",
+        "omega_e_main_rad_s",
+        "omega_e_aux_rad_s",
+        "slip_main",
+        "slip_aux",
+        "v_qs_main_V",
+        "v_ds_main_V",
+    ):
         df[col] = np.nan
-    for n, (vcol, icol, scol) in ((1, ("v_batt_V", "i_batt_A", "soc_pct")),
-                                  (2, ("v_batt2_V", "i_batt2_A", "soc2_pct"))):
+    for n, (vcol, icol, scol) in (
+        (1, ("v_batt_V", "i_batt_A", "soc_pct")),
+        (2, ("v_batt2_V", "i_batt2_A", "soc2_pct")),
+    ):
         battery = getattr(drive, f"battery_{n}")
         if battery is None:
             continue
@@ -373,19 +418,27 @@ def ledger(drive: Drive, y0, y1) -> dict:
     L0, L1 = drive.part_state("ledger", y0), drive.part_state("ledger", y1)
     d = {n: getattr(L1, n) - getattr(L0, n) for n in L0._fields}
     source = d["E_in_main"] + d["E_in_aux"]
-    terms = [e1[k] - e0[k] for k in e0] + [d[k] for k in ("E_cu_main", "E_cu_aux", "E_dl",
-                                                          "E_load")]
+    terms = [e1[k] - e0[k] for k in e0] + [d[k] for k in ("E_cu_main", "E_cu_aux", "E_dl", "E_load")]
     r_machine = source - sum(terms)
     battery = d["E_batt_1"] + d["E_batt_2"]
     r_conv = battery - source if drive.battery_1.coupling.name == "power" else 0.0
     scale = abs(d["E_in_main"]) + abs(d["E_in_aux"]) + sum(abs(x) for x in terms)
-    return {"battery_terminal_j": float(battery), "machine_input_j": float(source),
-            "coupling_mismatch_j": float(battery - source),
-            "residual": float(max(abs(r_machine), abs(r_conv)) / scale)}
+    return {
+        "battery_terminal_j": float(battery),
+        "machine_input_j": float(source),
+        "coupling_mismatch_j": float(battery - source),
+        "residual": float(max(abs(r_machine), abs(r_conv)) / scale),
+    }
 
 
-def run(scenario: str, overrides: dict | None = None, *, rtol: float = 1e-8,
-        engine: str = "scipy", solver: str = "kvaerno5") -> Result:
+def run(
+    scenario: str,
+    overrides: dict | None = None,
+    *,
+    rtol: float = 1e-8,
+    engine: str = "scipy",
+    solver: str = "kvaerno5",
+) -> Result:
     """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied.
 
     ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``);
@@ -402,12 +455,22 @@ def run(scenario: str, overrides: dict | None = None, *, rtol: float = 1e-8,
     phases, kinks = plan(scenario, drive, v)
     segs = simulate(drive, y0, phases, kinks, rtol, engine, solver)
     t_brake, t_stop = v[f"{prefix}.t_brake"], float(segs[-1].t[-1])
-    t, Y, O, aux_on = _sample(segs, DT_OUT[scenario], t_brake)
+    t, Y, sig, aux_on = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
-    df = _frame(braking_drive, t, Y, O, aux_on, t_stop, max(t_after, 0.0))
+    df = _frame(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
     yb, ys = state_at(segs, t_brake), segs[-1].y[:, -1]
-    view = metrics.RunView(scenario, braking_drive, df, y0, yb, ys, t_brake, t_stop,
-                           sum(s.evaluations for s in segs), ledger(braking_drive, y0, ys),
-                           ledger(braking_drive, yb, ys))
+    view = metrics.RunView(
+        scenario,
+        braking_drive,
+        df,
+        y0,
+        yb,
+        ys,
+        t_brake,
+        t_stop,
+        sum(s.evaluations for s in segs),
+        ledger(braking_drive, y0, ys),
+        ledger(braking_drive, yb, ys),
+    )
     return Result(scenario, df, v, metrics.compute(view))

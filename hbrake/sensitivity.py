@@ -27,8 +27,8 @@ import pandas as pd
 
 from hbrake import scenarios, thesis
 from hbrake.battery import BatteryDomainError, thesis_pack_aux, thesis_pack_main
-from hbrake.control import regenerative_torque_limit
 from hbrake.components import K_ALIGN
+from hbrake.control import regenerative_torque_limit
 from hbrake.drive import SimulationError
 from hbrake.machine import thesis_table_ii
 from hbrake.vehicle import V_EPS, thesis_table_i, vehicle_speed

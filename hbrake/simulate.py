@@ -69,13 +69,20 @@ class Segment:
     evaluations: int
 
 
-def _scipy_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
-                   crossings: Sequence[tuple[str, int, float]], rtol: float) -> Segment:
+def _scipy_segment(
+    phase: str,
+    drive: Drive,
+    y0,
+    t0: float,
+    t1: float,
+    crossings: Sequence[tuple[str, int, float]],
+    rtol: float,
+) -> Segment:
     def event(k, level):
         def g(t, y):
             return y[k] - level
 
-        g.terminal, g.direction = True, -1  # type: ignore[attr-defined]
+        g.terminal, g.direction = True, -1
         return g
 
     def rhs(t, y):
@@ -86,22 +93,39 @@ def _scipy_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
 
     margin.terminal, margin.direction = True, -1  # type: ignore[attr-defined]
     events = [event(k, level) for _, k, level in crossings] + [margin]
-    sol = solve_ivp(rhs, (t0, t1), np.asarray(y0, float), method="LSODA",
-                    rtol=rtol, atol=drive.atol, dense_output=True, events=events)
-    check_domain(drive, sol.t, sol.y, on_boundary=sol.status == 1 and sol.t_events[-1].size > 0)
-    if sol.status == -1:
-        raise SimulationError(f"solver failed at t = {sol.t[-1]:.6g} s ({state_text(drive, sol.y[:, -1])}): "
-                              f"{sol.message}")
+    sol = solve_ivp(
+        rhs,
+        (t0, t1),
+        np.asarray(y0, float),
+        method="LSODA",
+        rtol=rtol,
+        atol=drive.atol,
+        dense_output=True,
+        events=events,
+    )
+    assert sol.t_events is not None and sol.sol is not None  # events and dense output asked
+    names = [name for name, _, _ in crossings] + ["domain"]
     fired = None
     if sol.status == 1:
-        fired = next(name for (name, _, _), te in zip(crossings, sol.t_events, strict=True)
-                     if te.size)
+        fired = next(n for n, te in zip(names, sol.t_events, strict=True) if te.size)
+    check_domain(drive, sol.t, sol.y, on_boundary=fired == "domain")
+    if sol.status == -1 or fired == "domain":
+        raise SimulationError(
+            f"solver failed at t = {sol.t[-1]:.6g} s ({state_text(drive, sol.y[:, -1])}): {sol.message}"
+        )
     return Segment(phase, drive, sol.t, sol.y, sol.sol, fired, int(sol.nfev))
 
 
-def _compiled_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
-                      crossings: Sequence[tuple[str, int, float]], rtol: float,
-                      solver: str) -> Segment:
+def _compiled_segment(
+    phase: str,
+    drive: Drive,
+    y0,
+    t0: float,
+    t1: float,
+    crossings: Sequence[tuple[str, int, float]],
+    rtol: float,
+    solver: str,
+) -> Segment:
     import diffrax
 
     from hbrake import fast
@@ -112,8 +136,7 @@ def _compiled_segment(phase: str, drive: Drive, y0, t0: float, t1: float,
         check_domain(drive, ends[1:], y[:, None], on_boundary=True)
     if result not in (diffrax.RESULTS.successful, diffrax.RESULTS.event_occurred):
         check_domain(drive, ends[1:], y[:, None])
-        raise SimulationError(f"solver failed at t = {t:.6g} s ({state_text(drive, y)}): "
-                              f"{diffrax.RESULTS[result]}")
+        raise SimulationError(f"solver failed at t = {t:.6g} s ({state_text(drive, y)}): {result}")
     return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
 
 
@@ -141,8 +164,13 @@ def _margins(drive: Drive, out: dict, y, n: int) -> dict[str, np.ndarray]:
     battery = getattr(drive, f"battery_{n}")
     b = battery.model
     it, V = drive.part_state(f"battery_{n}", y).it, out[f"v_batt_{n}"]
-    return {"it_low": it / b.Q, "it_high": 1.0 - it / b.Q, "V_low": V / b.V_max,
-            "V_high": 1.0 - V / b.V_max, "deliver": out[f"margin_{n}"] / b.V_max**2}
+    return {
+        "it_low": it / b.Q,
+        "it_high": 1.0 - it / b.Q,
+        "V_low": V / b.V_max,
+        "V_high": 1.0 - V / b.V_max,
+        "deliver": out[f"margin_{n}"] / b.V_max**2,
+    }
 
 
 def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool = False) -> None:
@@ -166,7 +194,8 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
             raise SimulationError(
                 f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
                 f"{out[f'v_batt_{n}'][k]:.6g} V, i = {out[f'i_batt_{n}'][k]:.6g} A, "
-                f"it = {s.it[k]:.6g} Ah; {state_text(drive, y[:, k])})")
+                f"it = {s.it[k]:.6g} Ah; {state_text(drive, y[:, k])})"
+            )
 
 
 ENGINES = ("scipy", "diffrax")
@@ -174,8 +203,15 @@ ENGINES = ("scipy", "diffrax")
 compiled path (:mod:`hbrake.fast`)."""
 
 
-def simulate(drive: Drive, y0, phases: Sequence[Phase], kinks: Sequence[float],
-             rtol: float, engine: str = "scipy", solver: str = "kvaerno5") -> list[Segment]:
+def simulate(
+    drive: Drive,
+    y0,
+    phases: Sequence[Phase],
+    kinks: Sequence[float],
+    rtol: float,
+    engine: str = "scipy",
+    solver: str = "kvaerno5",
+) -> list[Segment]:
     """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``."""
     by_name = {p.name: p for p in phases}
     phase, entering = phases[0], True
@@ -186,9 +222,10 @@ def simulate(drive: Drive, y0, phases: Sequence[Phase], kinks: Sequence[float],
             if phase.switch is not None:
                 drive = phase.switch(drive)
             lay = drive.layout
-            crossings = [(c.name, lay.index(c.state),
-                          float(c.level(y)) if callable(c.level) else float(c.level))
-                         for c in phase.ends]
+            crossings = [
+                (c.name, lay.index(c.state), float(c.level(y)) if callable(c.level) else float(c.level))
+                for c in phase.ends
+            ]
         t_next = min([k for k in kinks if t < k < phase.t_end] + [phase.t_end])
         if engine == "scipy":
             seg = _scipy_segment(phase.name, drive, y, t, t_next, crossings, rtol)
@@ -203,7 +240,8 @@ def simulate(drive: Drive, y0, phases: Sequence[Phase], kinks: Sequence[float],
         if fired not in phase.then:
             k = drive.layout.index("shaft.omega_r")
             raise SimulationError(f"no standstill by t = {t:.6g} s (omega_r = {y[k]:.6g} rad/s)")
-        if phase.then[fired] is None:
+        following = phase.then[fired]
+        if following is None:
             return segments
-        phase, entering = by_name[phase.then[fired]], True
+        phase, entering = by_name[following], True
     raise SimulationError(f"more than {MAX_SEGMENTS} segments by t = {t:.6g} s")

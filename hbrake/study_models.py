@@ -308,9 +308,10 @@ def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAccelerati
     for key, v in cases.items():
         sol = _free_acceleration(p, v, t_end)
         y = sol.sol(t_grid)
-        i = m.currents(y[0], y[1], y[2], y[3])
-        T_e = m.torque(y[0], y[1], i[0], i[1])
-        runs[key] = (y[4], T_e)
+        F_qs, F_ds, F_qr, F_dr, w_r, _, _ = y
+        i = m.currents(F_qs, F_ds, F_qr, F_dr)
+        T_e = m.torque(F_qs, F_ds, i[0], i[1])
+        runs[key] = (w_r, T_e)
         t95 = _crossing(sol, CRIT[0] * p.omega_b, t_grid)
         t99 = free_acceleration_metrics(t_end=1.0, v_qs=v)["t_rated_speed_s"]
         values.update(

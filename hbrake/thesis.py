@@ -46,18 +46,38 @@ from hbrake._validate import DATA_DIR, ParameterError, check_range
 
 THESIS_VALUES_CSV = DATA_DIR / "thesis_values.csv"
 
-COLUMNS = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading",
-           "metric", "tolerance", "quote", "note")
+COLUMNS = (
+    "id",
+    "figure",
+    "section",
+    "scenario",
+    "quantity",
+    "value",
+    "unit",
+    "reading",
+    "metric",
+    "tolerance",
+    "quote",
+    "note",
+)
 """Columns of ``data/thesis_values.csv``, in order."""
 
-REQUIRED = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading",
-            "quote")
+REQUIRED = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading", "quote")
 """Columns that must not be empty in any row."""
 
 SCENARIOS = ("free_acceleration", "plug", "regen", "hybrid")
 
-READINGS = ("peak", "final", "initial", "crossing_time", "level", "approximate", "ratio",
-            "change", "lower_bound")
+READINGS = (
+    "peak",
+    "final",
+    "initial",
+    "crossing_time",
+    "level",
+    "approximate",
+    "ratio",
+    "change",
+    "lower_bound",
+)
 
 SCENARIO_METRICS = metric_registry.names("braking")
 """Metric names of a braking scenario's ``metrics`` dict (from :mod:`hbrake.metrics`)."""
@@ -75,15 +95,21 @@ METRICS = SCENARIO_METRICS + FREE_ACCELERATION_METRICS
 # digit over the value; for a change, the ±0.01 point of two values printed to 0.01 %).
 # `lower_bound` rows are reproduced when ours exceeds the bound, so have no band.
 TOLERANCE = {
-    "peak": 0.05, "level": 0.05, "final": 0.05, "initial": 0.05, "crossing_time": 0.05,
-    "change": 0.05, "approximate": 0.10, "ratio": 0.10, "lower_bound": 0.0,
+    "peak": 0.05,
+    "level": 0.05,
+    "final": 0.05,
+    "initial": 0.05,
+    "crossing_time": 0.05,
+    "change": 0.05,
+    "approximate": 0.10,
+    "ratio": 0.10,
+    "lower_bound": 0.0,
 }
 
 # Where the thesis value is 0 a ratio is undefined: ours is reproduced within this
 # absolute band (per unit). 0.1 N m is under 1 % of the 3-hp machine's base torque
 # (11.9 N m, Table III); the others are well below the resolution of the thesis's plots.
-ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01, "%": 0.005,
-             "-": 0.005}
+ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01, "%": 0.005, "-": 0.005}
 
 # "Qualitative": the claim's sign/direction holds but not within tolerance, defined as
 # same sign and within a factor of 2 (0.5 <= ours/thesis <= 2).
@@ -140,12 +166,10 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
         raise ParameterError(f"{path}: not a valid CSV file: {exc}") from None
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:
-        raise ParameterError(f"{path}: missing column {missing[0]!r} "
-                             f"(columns: {', '.join(COLUMNS)})")
+        raise ParameterError(f"{path}: missing column {missing[0]!r} (columns: {', '.join(COLUMNS)})")
     unknown = [c for c in df.columns if c not in COLUMNS]
     if unknown:
-        raise ParameterError(f"{path}: unknown column {unknown[0]!r} "
-                             f"(columns: {', '.join(COLUMNS)})")
+        raise ParameterError(f"{path}: unknown column {unknown[0]!r} (columns: {', '.join(COLUMNS)})")
     df = df[list(COLUMNS)].apply(lambda s: s.str.strip())
 
     values, tolerances = [], []
@@ -155,11 +179,13 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
             if row[col] == "":
                 raise ParameterError(f"{where}, column {col!r}: empty")
         if row["scenario"] not in SCENARIOS:
-            raise ParameterError(f"{where}, column 'scenario': {row['scenario']!r} "
-                                 f"not one of {', '.join(SCENARIOS)}")
+            raise ParameterError(
+                f"{where}, column 'scenario': {row['scenario']!r} not one of {', '.join(SCENARIOS)}"
+            )
         if row["reading"] not in READINGS:
-            raise ParameterError(f"{where}, column 'reading': {row['reading']!r} "
-                                 f"not one of {', '.join(READINGS)}")
+            raise ParameterError(
+                f"{where}, column 'reading': {row['reading']!r} not one of {', '.join(READINGS)}"
+            )
         try:
             x = check_range("value", row["value"], unit=row["unit"])
             if not math.isfinite(x):
@@ -168,8 +194,9 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
         except ParameterError as exc:
             raise ParameterError(f"{where}, column 'value': {exc}") from None
         try:
-            tolerances.append(math.nan if row["tolerance"] == "" else
-                              check_range("tolerance", row["tolerance"], 0.0, 1.0))
+            tolerances.append(
+                math.nan if row["tolerance"] == "" else check_range("tolerance", row["tolerance"], 0.0, 1.0)
+            )
         except ParameterError as exc:
             raise ParameterError(f"{where}, column 'tolerance': {exc}") from None
         if row["metric"]:
@@ -177,10 +204,11 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
                 parse_metric(row["metric"])
             except ParameterError as exc:
                 raise ParameterError(f"{where}, column 'metric': {exc}") from None
-            if values[-1] == 0.0 and row["reading"] != "lower_bound" \
-                    and row["unit"] not in ZERO_ATOL:
-                raise ParameterError(f"{where}, column 'unit': {row['unit']!r} has no absolute "
-                                     f"tolerance for a zero value (ZERO_ATOL)")
+            if values[-1] == 0.0 and row["reading"] != "lower_bound" and row["unit"] not in ZERO_ATOL:
+                raise ParameterError(
+                    f"{where}, column 'unit': {row['unit']!r} has no absolute "
+                    f"tolerance for a zero value (ZERO_ATOL)"
+                )
     dup = df["id"][df["id"].duplicated()]
     if len(dup):
         raise ParameterError(f"{path}: column 'id': duplicate id {dup.iloc[0]!r}")
@@ -222,12 +250,13 @@ def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
         t_rated = brentq(lambda s: sol.sol(s)[4] - target, t[k - 1], t[k], xtol=1e-9)
     y = sol.y[:, -1]
     m = DqModel(p)
-    i_qs, i_ds, _, _ = m.currents(y[0], y[1], y[2], y[3])
+    F_qs, F_ds, F_qr, F_dr, w_r, _, _ = y
+    i_qs, i_ds, _, _ = m.currents(F_qs, F_ds, F_qr, F_dr)
     return {
         "omega_rmf_rad_s": float(w_e),
         "t_rated_speed_s": float(t_rated),
-        "omega_r_final_rad_s": float(y[4]),
-        "torque_at_sync_nm": float(m.torque(y[0], y[1], i_qs, i_ds)),
+        "omega_r_final_rad_s": float(w_r),
+        "torque_at_sync_nm": float(m.torque(F_qs, F_ds, i_qs, i_ds)),
     }
 
 
@@ -239,10 +268,7 @@ def _verdict(reading: str, thesis: float, ours: float, tol: float, unit: str) ->
         atol = ZERO_ATOL.get(unit, 0.0)
         return math.nan, "reproduced" if abs(ours) <= atol else "not reproduced"
     ratio = ours / thesis
-    if reading == "lower_bound":
-        ok = ours > thesis
-    else:
-        ok = abs(ratio - 1.0) <= tol
+    ok = ours > thesis if reading == "lower_bound" else abs(ratio - 1.0) <= tol
     if ok:
         return ratio, "reproduced"
     if 1.0 / QUALITATIVE_FACTOR <= ratio <= QUALITATIVE_FACTOR:
@@ -270,11 +296,23 @@ def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = 
         else:
             ours = math.nan
         ratio, verdict = _verdict(r["reading"], float(r["value"]), ours, tol, r["unit"])
-        out.append({"id": r["id"], "figure": r["figure"], "section": r["section"],
-                    "scenario": r["scenario"], "quantity": r["quantity"],
-                    "thesis": float(r["value"]), "unit": r["unit"], "reading": r["reading"],
-                    "metric": r["metric"], "ours": ours, "ratio": ratio, "tolerance": tol,
-                    "verdict": verdict})
+        out.append(
+            {
+                "id": r["id"],
+                "figure": r["figure"],
+                "section": r["section"],
+                "scenario": r["scenario"],
+                "quantity": r["quantity"],
+                "thesis": float(r["value"]),
+                "unit": r["unit"],
+                "reading": r["reading"],
+                "metric": r["metric"],
+                "ours": ours,
+                "ratio": ratio,
+                "tolerance": tol,
+                "verdict": verdict,
+            }
+        )
     return pd.DataFrame(out)
 
 
@@ -298,34 +336,60 @@ def claims(results: dict) -> pd.DataFrame:
     gen = brk[(brk.T_e_main_Nm < 0.0) & brk.slip_main.notna()]
     neg_slip = float((gen.slip_main < 0.0).mean())
     rows = [
-        ("Plug braking stops faster than regenerative braking", "§3.4",
-         f"braking {p['braking_duration_s']:.3f} s (plug) vs {r['braking_duration_s']:.3f} s (regen)",
-         "full" if p["braking_duration_s"] < r["braking_duration_s"] else "not reproduced"),
-        ("Plugging draws energy from the battery (none is regenerated)", "§3.2.2",
-         f"energy to battery {p['energy_to_battery_j'] / 1e3:.2f} kJ while plugging",
-         "full" if p["energy_to_battery_j"] < 0.0 else "not reproduced"),
-        ("Regenerative braking runs at negative slip", "§3.3.3 (Fig. 3.14)",
-         f"slip < 0 in {100 * neg_slip:.1f} % of the braking samples with T_e < 0 "
-         f"(field not at rest)",
-         "full" if neg_slip == 1.0 else ("partial" if neg_slip > 0.5 else "not reproduced")),
-        ("Regenerative braking returns energy (SOC rises)", "§3.3.3 (Fig. 3.19)",
-         f"net {r['energy_to_battery_j'] / 1e3:.2f} kJ to the battery, peak charging power "
-         f"{-r['p_batt_peak_charge_w'] / 1e3:.1f} kW",
-         "full" if r["energy_to_battery_j"] > 0.0 else
-         ("partial" if r["p_batt_peak_charge_w"] < 0.0 else "not reproduced")),
-        ("Hybrid braking shortens the stop compared with regeneration alone", "§4.3 (Fig. 4.2)",
-         f"braking {h['braking_duration_s']:.3f} s (hybrid) vs {r['braking_duration_s']:.3f} s (regen)",
-         "full" if h["braking_duration_s"] < r["braking_duration_s"] else "not reproduced"),
-        ("Hybrid braking has the larger peak braking torque", "§4.3 (Fig. 4.3)",
-         f"{h['torque_peak_braking_nm']:.0f} N m (hybrid) vs {r['torque_peak_braking_nm']:.0f} N m (regen)",
-         "full" if h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"] else "not reproduced"),
-        ("Hybrid braking reduces the peak battery charge current", "§4.3 (Fig. 4.5)",
-         f"{h['i_batt_peak_charge_a']:.1f} A (hybrid) vs {r['i_batt_peak_charge_a']:.1f} A (regen)",
-         "full" if abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"]) else "not reproduced"),
-        ("Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
-         "§4.3 (Figs 4.6–4.7)",
-         f"net {h['energy_to_battery_j'] / 1e3:.2f} kJ (hybrid) vs {r['energy_to_battery_j'] / 1e3:.2f} kJ (regen)",
-         "full" if 0.0 < h["energy_to_battery_j"] < r["energy_to_battery_j"] else
-         ("partial" if 0.0 < h["energy_to_battery_j"] else "not reproduced")),
+        (
+            "Plug braking stops faster than regenerative braking",
+            "§3.4",
+            f"braking {p['braking_duration_s']:.3f} s (plug) vs {r['braking_duration_s']:.3f} s (regen)",
+            "full" if p["braking_duration_s"] < r["braking_duration_s"] else "not reproduced",
+        ),
+        (
+            "Plugging draws energy from the battery (none is regenerated)",
+            "§3.2.2",
+            f"energy to battery {p['energy_to_battery_j'] / 1e3:.2f} kJ while plugging",
+            "full" if p["energy_to_battery_j"] < 0.0 else "not reproduced",
+        ),
+        (
+            "Regenerative braking runs at negative slip",
+            "§3.3.3 (Fig. 3.14)",
+            f"slip < 0 in {100 * neg_slip:.1f} % of the braking samples with T_e < 0 (field not at rest)",
+            "full" if neg_slip == 1.0 else ("partial" if neg_slip > 0.5 else "not reproduced"),
+        ),
+        (
+            "Regenerative braking returns energy (SOC rises)",
+            "§3.3.3 (Fig. 3.19)",
+            f"net {r['energy_to_battery_j'] / 1e3:.2f} kJ to the battery, peak charging power "
+            f"{-r['p_batt_peak_charge_w'] / 1e3:.1f} kW",
+            "full"
+            if r["energy_to_battery_j"] > 0.0
+            else ("partial" if r["p_batt_peak_charge_w"] < 0.0 else "not reproduced"),
+        ),
+        (
+            "Hybrid braking shortens the stop compared with regeneration alone",
+            "§4.3 (Fig. 4.2)",
+            f"braking {h['braking_duration_s']:.3f} s (hybrid) vs {r['braking_duration_s']:.3f} s (regen)",
+            "full" if h["braking_duration_s"] < r["braking_duration_s"] else "not reproduced",
+        ),
+        (
+            "Hybrid braking has the larger peak braking torque",
+            "§4.3 (Fig. 4.3)",
+            f"{h['torque_peak_braking_nm']:.0f} N m (hybrid) vs "
+            f"{r['torque_peak_braking_nm']:.0f} N m (regen)",
+            "full" if h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"] else "not reproduced",
+        ),
+        (
+            "Hybrid braking reduces the peak battery charge current",
+            "§4.3 (Fig. 4.5)",
+            f"{h['i_batt_peak_charge_a']:.1f} A (hybrid) vs {r['i_batt_peak_charge_a']:.1f} A (regen)",
+            "full" if abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"]) else "not reproduced",
+        ),
+        (
+            "Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
+            "§4.3 (Figs 4.6–4.7)",
+            f"net {h['energy_to_battery_j'] / 1e3:.2f} kJ (hybrid) vs "
+            f"{r['energy_to_battery_j'] / 1e3:.2f} kJ (regen)",
+            "full"
+            if 0.0 < h["energy_to_battery_j"] < r["energy_to_battery_j"]
+            else ("partial" if 0.0 < h["energy_to_battery_j"] else "not reproduced"),
+        ),
     ]
     return pd.DataFrame(rows, columns=["claim", "thesis", "evidence", "status"])

@@ -87,8 +87,16 @@ class VehicleParameters:
     """Gravitational acceleration (m/s²)."""
 
     def __post_init__(self):
-        for field, unit in (("m_v", "kg"), ("A_f", "m^2"), ("r_w", "m"), ("g_dr", "-"),
-                            ("P_m", "W"), ("T_m", "N m"), ("rho", "kg/m^3"), ("g", "m/s^2")):
+        for field, unit in (
+            ("m_v", "kg"),
+            ("A_f", "m^2"),
+            ("r_w", "m"),
+            ("g_dr", "-"),
+            ("P_m", "W"),
+            ("T_m", "N m"),
+            ("rho", "kg/m^3"),
+            ("g", "m/s^2"),
+        ):
             object.__setattr__(self, field, positive(field, getattr(self, field), unit))
         for field in ("C_d", "f_r", "mu_s0"):
             object.__setattr__(self, field, number(field, getattr(self, field), 0.0))
@@ -136,6 +144,7 @@ def thesis_table_i() -> VehicleParameters:
 
 # --- forces, eqs 2.1–2.7 --------------------------------------------------------------
 
+
 def F_aero(p: VehicleParameters, V_x: float, V_wind: float = 0.0) -> float:
     """Aerodynamic drag ρ C_d A_f / 2 (V_x + V_wind)², eq. 2.4 (N); ``V_wind`` > 0 is head wind.
 
@@ -164,13 +173,13 @@ def slip(r_w: float, omega_w: float, V_x: float) -> float:
     """Tyre slip (r_w ω_w − V_x) / (r_w ω_w), eq. 2.3 (–)."""
     u = r_w * omega_w
     if u == 0.0:
-        raise ParameterError("omega_w = 0 is out of range: slip of eq. 2.3 is undefined "
-                             "at r_w * omega_w = 0")
+        raise ParameterError("omega_w = 0 is out of range: slip of eq. 2.3 is undefined at r_w * omega_w = 0")
     return (u - V_x) / u
 
 
-def dVx_dt(p: VehicleParameters, V_x: float, omega_w: float, alpha: float = 0.0,
-           V_wind: float = 0.0) -> float:
+def dVx_dt(
+    p: VehicleParameters, V_x: float, omega_w: float, alpha: float = 0.0, V_wind: float = 0.0
+) -> float:
     """Vehicle acceleration of eq. 2.6 (eq. 2.7 for α = 0, V_wind = 0) (m/s²).
 
     (F_x − F_aero − F_roll − F_gravity) / m_v with F_x from eqs 2.2–2.3: eq. 2.1 divided
@@ -181,6 +190,7 @@ def dVx_dt(p: VehicleParameters, V_x: float, omega_w: float, alpha: float = 0.0,
 
 
 # --- drive line, eqs 2.8–2.18 -----------------------------------------------------------
+
 
 def vehicle_speed(p: VehicleParameters, omega_m: float) -> float:
     """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s), finite.
@@ -246,8 +256,9 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
         V_x = number("V_x", V_x, unit="m/s")
     F = p.F_roll_flat + p.k_aero * V_x * V_x
     if isinstance(F, float) and not F < math.inf:  # NaN or inf speed, or an overflow
-        raise ParameterError(f"V_x = {V_x!r} is out of range: allowed finite speeds (m/s) "
-                             f"with a finite road load")
+        raise ParameterError(
+            f"V_x = {V_x!r} is out of range: allowed finite speeds (m/s) with a finite road load"
+        )
     return F * namespace(V_x).tanh(V_x / V_EPS) if smooth else F
 
 
@@ -256,8 +267,7 @@ def road_load_torque_wheel(p: VehicleParameters, V_x: float) -> float:
     return p.r_eff * road_load_force(p, V_x)
 
 
-def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float,
-                   omega_m: float) -> tuple[float, float]:
+def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float, omega_m: float) -> tuple[float, float]:
     """Motor-shaft acceleration and drive-line loss: ``(domega_m_dt rad/s², P_loss W)``.
 
     See :func:`shaft_dynamics_with_load`, which also returns the road-load power.
@@ -265,8 +275,9 @@ def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float,
     return shaft_dynamics_with_load(p, J_motor, T_e, omega_m)[:2]
 
 
-def shaft_dynamics_with_load(p: VehicleParameters, J_motor: float, T_e: float,
-                             omega_m: float) -> tuple[float, float, float]:
+def shaft_dynamics_with_load(
+    p: VehicleParameters, J_motor: float, T_e: float, omega_m: float
+) -> tuple[float, float, float]:
     """``(domega_m_dt rad/s², P_loss W, road-load power F_L V_x W)`` of the drive line.
 
     ``J_motor`` (kg·m², ≥ 0) is everything on the motor side of the gear (the rotors),
@@ -307,8 +318,9 @@ def shaft_dynamics_with_load(p: VehicleParameters, J_motor: float, T_e: float,
     T_L = r_eff * road_load_force(p, r_eff * omega_m / g_dr) / g_dr
     # Motoring (power flows from the shaft to the wheels) or braking (the wheels drive it).
     motoring = (J_w * T_e + J_motor * T_L >= 0.0) == (omega_m >= 0.0)
-    a = xp.where(motoring, (T_e - T_L / eta) / (J_motor + J_w / eta),
-                 (T_e - eta * T_L) / (J_motor + eta * J_w))
+    a = xp.where(
+        motoring, (T_e - T_L / eta) / (J_motor + J_w / eta), (T_e - eta * T_L) / (J_motor + eta * J_w)
+    )
     P_s = xp.abs((T_e - J_motor * a) * omega_m)
     loss = xp.where(motoring, (1.0 - eta) * P_s, P_s * (1.0 / eta - 1.0))
     return a, loss, T_L * omega_m

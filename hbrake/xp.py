@@ -29,9 +29,18 @@ def _clip(x, low, high):
     return min(max(x, low), high)
 
 
-FLOATS = SimpleNamespace(where=_where, clip=_clip, minimum=min, maximum=max, abs=abs,
-                         exp=math.exp, sqrt=math.sqrt, tanh=math.tanh, inf=math.inf,
-                         stack=list)
+FLOATS = SimpleNamespace(
+    where=_where,
+    clip=_clip,
+    minimum=min,
+    maximum=max,
+    abs=abs,
+    exp=math.exp,
+    sqrt=math.sqrt,
+    tanh=math.tanh,
+    inf=math.inf,
+    stack=list,
+)
 """The namespace for plain floats (``where`` evaluates both branches, as the others do)."""
 
 

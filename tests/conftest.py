@@ -10,7 +10,9 @@ from hbrake.scenarios import SCENARIOS, run
 BASELINE_CASES = json.loads((Path(__file__).parent / "fixtures" / "metrics_baseline.json").read_text())
 
 VARIANTS = {
-    "plug": {}, "regen": {}, "hybrid": {},
+    "plug": {},
+    "regen": {},
+    "hybrid": {},
     "plug_thesis_coupling": {"plug.coupling": "thesis"},
     "regen_thesis_coupling": {"foc.coupling": "thesis"},
     "hybrid_thesis_coupling": {"foc.coupling": "thesis"},

@@ -22,8 +22,11 @@ unit within the case): a reordered sum moves an energy difference by ~5e-7 of it
 
 
 def _scale(case: dict, unit: str) -> float:
-    return max(abs(v) for k, v in case.items()
-               if v is not None and k in metrics.BY_NAME and metrics.BY_NAME[k].unit == unit)
+    return max(
+        abs(v)
+        for k, v in case.items()
+        if v is not None and k in metrics.BY_NAME and metrics.BY_NAME[k].unit == unit
+    )
 
 
 @pytest.mark.parametrize("case", sorted(BASELINE))

@@ -72,8 +72,15 @@ def test_soc_in_range_and_equal_to_coulomb_counting(case):
     Q = build(_scenario(case), resolve(_scenario(case), VARIANTS.get(case))).battery_1.model.Q
     assert ((df.soc_pct >= 0.0) & (df.soc_pct <= 100.0)).all()
     counted = df.soc_pct.iloc[0] - 100.0 / (3600.0 * Q) * np.concatenate(
-        [[0.0], np.cumsum(np.diff(df.time_s) * 0.5 * (df.i_batt_A.iloc[1:].to_numpy()
-                                                         + df.i_batt_A.iloc[:-1].to_numpy()))])
+        [
+            [0.0],
+            np.cumsum(
+                np.diff(df.time_s)
+                * 0.5
+                * (df.i_batt_A.iloc[1:].to_numpy() + df.i_batt_A.iloc[:-1].to_numpy())
+            ),
+        ]
+    )
     # The trapezoid rule on the output grid against the integrated state: the difference is
     # the quadrature error of the grid, a small fraction of the SOC change.
     change = df.soc_pct.max() - df.soc_pct.min()
@@ -102,5 +109,8 @@ def test_no_nan_in_outputs(case):
         if col in UNDEFINED or any(a in col for a in absent):
             continue
         assert not brk[col].isna().any(), (case, col)
-    assert not any(np.isnan(v) for k, v in res.metrics.items()
-                   if isinstance(v, float) and not any(a in k for a in absent))
+    assert not any(
+        np.isnan(v)
+        for k, v in res.metrics.items()
+        if isinstance(v, float) and not any(a in k for a in absent)
+    )

@@ -7,8 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from hbrake import ParameterError, cli
-from hbrake import metrics
+from hbrake import ParameterError, cli, metrics
 from hbrake.scenarios import SCENARIOS, entries, resolve, run
 
 JSON_KEYS = metrics.names("braking")
@@ -26,6 +25,7 @@ def _braking(res):
 
 
 # --- physics claims ---------------------------------------------------------------
+
 
 def test_plugging_has_slip_above_one_and_draws_energy(results):
     res = results["plug"]
@@ -101,14 +101,25 @@ def test_stopping_distance_is_integral_of_speed(results):
 
 def test_columns_and_json_keys(results):
     for res in results.values():
-        for col in ("time_s", "omega_r_elec_rad_s", "vehicle_speed_m_s", "T_e_main_Nm",
-                    "T_e_aux_Nm", "v_batt_V", "i_batt_A", "p_batt_W", "soc_pct",
-                    "slip_main", "slip_aux"):
+        for col in (
+            "time_s",
+            "omega_r_elec_rad_s",
+            "vehicle_speed_m_s",
+            "T_e_main_Nm",
+            "T_e_aux_Nm",
+            "v_batt_V",
+            "i_batt_A",
+            "p_batt_W",
+            "soc_pct",
+            "slip_main",
+            "slip_aux",
+        ):
             assert col in res.frame.columns
         assert set(JSON_KEYS) <= set(json.loads(res.to_json()))
 
 
 # --- inputs -----------------------------------------------------------------------
+
 
 def test_every_input_has_source_and_range():
     for s in SCENARIOS:
@@ -117,12 +128,15 @@ def test_every_input_has_source_and_range():
             assert e.choices or e.low <= e.value <= e.high
 
 
-@pytest.mark.parametrize("overrides, match", [
-    ({"plug.R_ext": "-1"}, r"plug\.R_ext = -1\.0 is out of range: allowed \[0, 50\] ohm"),
-    ({"plug.R_ext": "abc"}, r"plug\.R_ext = 'abc' is not a number"),
-    ({"plug.nope": "1"}, r"unknown parameter 'plug\.nope'"),
-    ({"plug.coupling": "x"}, r"plug\.coupling = 'x' is not allowed: one of power, thesis"),
-])
+@pytest.mark.parametrize(
+    "overrides, match",
+    [
+        ({"plug.R_ext": "-1"}, r"plug\.R_ext = -1\.0 is out of range: allowed \[0, 50\] ohm"),
+        ({"plug.R_ext": "abc"}, r"plug\.R_ext = 'abc' is not a number"),
+        ({"plug.nope": "1"}, r"unknown parameter 'plug\.nope'"),
+        ({"plug.coupling": "x"}, r"plug\.coupling = 'x' is not allowed: one of power, thesis"),
+    ],
+)
 def test_bad_overrides(overrides, match):
     with pytest.raises(ParameterError, match=match):
         resolve("plug", overrides)
@@ -135,15 +149,19 @@ def test_unknown_scenario():
 
 # --- CLI --------------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv, needle", [
-    (["run", "plog"], "invalid choice: 'plog'"),
-    (["run", "plug", "--set", "plug.R_ext=-1"], "plug.R_ext = -1.0 is out of range"),
-    (["run", "plug", "--set", "plug.R_ext=abc"], "is not a number"),
-    (["run", "plug", "--set", "plug.bogus=1"], "unknown parameter 'plug.bogus'"),
-    (["run", "plug", "--set", "noequals"], "expected SECTION.KEY=VALUE"),
-    (["params", "x"], "invalid choice: 'x'"),
-    (["frobnicate"], "invalid choice: 'frobnicate'"),
-])
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["run", "plog"], "invalid choice: 'plog'"),
+        (["run", "plug", "--set", "plug.R_ext=-1"], "plug.R_ext = -1.0 is out of range"),
+        (["run", "plug", "--set", "plug.R_ext=abc"], "is not a number"),
+        (["run", "plug", "--set", "plug.bogus=1"], "unknown parameter 'plug.bogus'"),
+        (["run", "plug", "--set", "noequals"], "expected SECTION.KEY=VALUE"),
+        (["params", "x"], "invalid choice: 'x'"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+    ],
+)
 def test_cli_bad_input_exit_2_one_line(capsys, argv, needle):
     with pytest.raises(SystemExit) as exc:
         status = cli.main(argv)
@@ -179,9 +197,12 @@ def test_cli_solver_status_failure(monkeypatch, capsys):
 
 
 def test_cli_json_and_csv(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "hbrake", "run", "plug", "--json",
-                          "--csv", str(tmp_path / "plug.csv")],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "hbrake", "run", "plug", "--json", "--csv", str(tmp_path / "plug.csv")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     m = json.loads(out.stdout)
     assert set(JSON_KEYS) <= set(m)
     header = (tmp_path / "plug.csv").read_text().splitlines()[0]

@@ -9,17 +9,43 @@ import pandas as pd
 import pytest
 
 from hbrake import ParameterError
-from hbrake.thesis import (COLUMNS, FREE_ACCELERATION_METRICS, METRICS, READINGS, SCENARIOS,
-                           THESIS_VALUES_CSV, TOLERANCE, compare, free_acceleration_metrics,
-                           parse_metric, thesis_values)
+from hbrake.thesis import (
+    COLUMNS,
+    FREE_ACCELERATION_METRICS,
+    METRICS,
+    READINGS,
+    SCENARIOS,
+    THESIS_VALUES_CSV,
+    TOLERANCE,
+    compare,
+    free_acceleration_metrics,
+    parse_metric,
+    thesis_values,
+)
 
 THESIS_TXT = Path(__file__).resolve().parents[3] / "shared" / "thesis" / "thesis.txt"
 
 # The figures for which the thesis prose states at least one number. Figs 3.14, 3.16,
 # 3.17 and 3.18 are described in words only (negative slip, voltage "increases" and stays
 # positive, current and power negative), so they have no row.
-FIGURES_WITH_VALUES = {"2.16", "2.17", "3.2", "3.3", "3.4", "3.5", "3.6", "3.13", "3.15",
-                       "3.19", "4.2", "4.3", "4.4", "4.5", "4.6", "4.7"}
+FIGURES_WITH_VALUES = {
+    "2.16",
+    "2.17",
+    "3.2",
+    "3.3",
+    "3.4",
+    "3.5",
+    "3.6",
+    "3.13",
+    "3.15",
+    "3.19",
+    "4.2",
+    "4.3",
+    "4.4",
+    "4.5",
+    "4.6",
+    "4.7",
+}
 
 
 @pytest.fixture(scope="module")
@@ -33,6 +59,7 @@ def free_acc():
 
 
 # --- the data file -------------------------------------------------------------------
+
 
 def test_csv_loads_with_the_documented_columns(values):
     assert tuple(values.columns) == COLUMNS
@@ -58,8 +85,7 @@ def test_figures_covered(values):
 
 
 def test_sections_match_scenarios(values):
-    sec = {"free_acceleration": {"2.3.2"}, "plug": {"3.2.2"}, "regen": {"3.3.3", "4.3"},
-           "hybrid": {"4.3"}}
+    sec = {"free_acceleration": {"2.3.2"}, "plug": {"3.2.2"}, "regen": {"3.3.3", "4.3"}, "hybrid": {"4.3"}}
     for _, r in values.iterrows():
         assert r["section"] in sec[r["scenario"]], r["id"]
 
@@ -95,6 +121,7 @@ def test_quotes_are_verbatim(values):
 
 # --- malformed files -------------------------------------------------------------------
 
+
 def _write(tmp_path, df):
     p = tmp_path / "bad.csv"
     df.to_csv(p, index=False)
@@ -116,16 +143,19 @@ def test_missing_column_named(tmp_path):
         thesis_values(p)
 
 
-@pytest.mark.parametrize("column, bad, pattern", [
-    ("value", "abc", "column 'value'"),
-    ("value", "", "column 'value': empty"),
-    ("reading", "peakish", "column 'reading'"),
-    ("scenario", "coast", "column 'scenario'"),
-    ("metric", "no_such_metric", "column 'metric'"),
-    ("metric", "soc_end_pct * soc_start_pct", "column 'metric'"),
-    ("tolerance", "2", "column 'tolerance'"),
-    ("quote", "", "column 'quote': empty"),
-])
+@pytest.mark.parametrize(
+    "column, bad, pattern",
+    [
+        ("value", "abc", "column 'value'"),
+        ("value", "", "column 'value': empty"),
+        ("reading", "peakish", "column 'reading'"),
+        ("scenario", "coast", "column 'scenario'"),
+        ("metric", "no_such_metric", "column 'metric'"),
+        ("metric", "soc_end_pct * soc_start_pct", "column 'metric'"),
+        ("tolerance", "2", "column 'tolerance'"),
+        ("quote", "", "column 'quote': empty"),
+    ],
+)
 def test_bad_cell_named(tmp_path, column, bad, pattern):
     df = _raw()
     df.loc[3, column] = bad
@@ -149,6 +179,7 @@ def test_parse_metric():
 
 
 # --- verdict logic on synthetic metrics ----------------------------------------------
+
 
 def _one(values, row_id, metrics_by_scenario):
     c = compare(metrics_by_scenario, values)
@@ -202,12 +233,18 @@ def test_change_rows_use_the_difference(values):
 
 
 def test_lower_bound(values):
-    assert _one(values, "regen_braking_duration_lb",
-                {"regen": {"braking_duration_s": 3.4}})["verdict"] == "reproduced"
-    assert _one(values, "regen_braking_duration_lb",
-                {"regen": {"braking_duration_s": 2.5}})["verdict"] == "qualitative"
-    assert _one(values, "regen_braking_duration_lb",
-                {"regen": {"braking_duration_s": 1.0}})["verdict"] == "not reproduced"
+    assert (
+        _one(values, "regen_braking_duration_lb", {"regen": {"braking_duration_s": 3.4}})["verdict"]
+        == "reproduced"
+    )
+    assert (
+        _one(values, "regen_braking_duration_lb", {"regen": {"braking_duration_s": 2.5}})["verdict"]
+        == "qualitative"
+    )
+    assert (
+        _one(values, "regen_braking_duration_lb", {"regen": {"braking_duration_s": 1.0}})["verdict"]
+        == "not reproduced"
+    )
 
 
 def test_zero_thesis_value_uses_absolute_tolerance(values):
@@ -223,6 +260,7 @@ def test_approximate_rows_use_the_wider_band(values):
 
 
 # --- free acceleration (§2.3.2, Figs 2.16-2.17) ---------------------------------------
+
 
 def test_free_acceleration_metrics(free_acc):
     assert set(free_acc) == set(FREE_ACCELERATION_METRICS)

@@ -12,9 +12,17 @@ from scipy.integrate import quad, solve_ivp
 
 from hbrake import ParameterError
 from hbrake._validate import DATA_DIR, read_toml
-from hbrake.battery import (BatteryDomainError, BatteryModel, BatteryParameters,
-                            discharge_curve, it_from_soc, soc, thesis_cell, thesis_pack_aux,
-                            thesis_pack_main)
+from hbrake.battery import (
+    BatteryDomainError,
+    BatteryModel,
+    BatteryParameters,
+    discharge_curve,
+    it_from_soc,
+    soc,
+    thesis_cell,
+    thesis_pack_aux,
+    thesis_pack_main,
+)
 
 CELL = thesis_cell()
 MAIN = thesis_pack_main()
@@ -43,6 +51,7 @@ def _v_or_violation(model, i, i_star, it):
 
 
 # --- parameters and Appendix 3 ------------------------------------------------------
+
 
 def test_cell_is_section_2_4():
     assert (CELL.V_nom, CELL.Q, CELL.tau) == (3.3, 2.3, 30.0)
@@ -85,7 +94,7 @@ def test_appendix3_truncated_values(pack, symbol):
     printed = PRINTED[pack][symbol]
     d = _decimals(printed)
     ours = getattr(PACKS[pack], symbol)
-    assert math.floor(ours * 10 ** d) / 10 ** d == pytest.approx(float(printed), abs=1e-12)
+    assert math.floor(ours * 10**d) / 10**d == pytest.approx(float(printed), abs=1e-12)
     assert round(ours, d) != pytest.approx(float(printed), abs=1e-12)
 
 
@@ -94,11 +103,11 @@ def test_scaling_formulas_A3():
     for p in (MAIN, AUX):
         v, q = p.V_nom / c.V_nom, c.Q / p.Q
         # Same arithmetic in another order: a few ulps.
-        assert p.E_0 == pytest.approx(c.E_0 * v, rel=1e-14)            # A3.1
-        assert p.R == pytest.approx(c.R * v * q, rel=1e-14)            # A3.2
-        assert p.K == pytest.approx(c.K * v * q, rel=1e-14)            # A3.3
-        assert p.A == pytest.approx(c.A * v, rel=1e-14)                # A3.4
-        assert p.B == pytest.approx(c.B * q, rel=1e-14)                # A3.5
+        assert p.E_0 == pytest.approx(c.E_0 * v, rel=1e-14)  # A3.1
+        assert p.R == pytest.approx(c.R * v * q, rel=1e-14)  # A3.2
+        assert p.K == pytest.approx(c.K * v * q, rel=1e-14)  # A3.3
+        assert p.A == pytest.approx(c.A * v, rel=1e-14)  # A3.4
+        assert p.B == pytest.approx(c.B * q, rel=1e-14)  # A3.5
 
 
 @pytest.mark.parametrize("pack", ["main", "aux"])
@@ -117,6 +126,7 @@ def test_pack_is_series_parallel_of_cells(pack, soc0, i, i_star):
 
 # --- SOC and the current filter -----------------------------------------------------
 
+
 @pytest.mark.parametrize("pack", ["main", "aux"])
 def test_soc_equals_coulomb_counting(pack):
     p = PACKS[pack]
@@ -133,12 +143,24 @@ def test_soc_equals_coulomb_counting(pack):
     it0 = it_from_soc(p, 0.9)
     t_end = 300.0
     t_eval = np.linspace(0.0, t_end, 61)
-    sol = solve_ivp(rhs, (0.0, t_end), [current(0.0), it0], method="RK45", t_eval=t_eval,
-                    rtol=1e-10, atol=1e-12, max_step=1.0)  # max_step: resolve the 7-s ripple
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        [current(0.0), it0],
+        method="RK45",
+        t_eval=t_eval,
+        rtol=1e-10,
+        atol=1e-12,
+        max_step=1.0,
+    )  # max_step: resolve the 7-s ripple
     assert sol.success
     soc_model = np.array([soc(p, it) for it in sol.y[1]])
-    soc_count = np.array([1.0 - (it0 + quad(current, 0.0, t, limit=500, epsabs=1e-11,
-                                            epsrel=1e-13)[0] / 3600.0) / Q for t in t_eval])
+    soc_count = np.array(
+        [
+            1.0 - (it0 + quad(current, 0.0, t, limit=500, epsabs=1e-11, epsrel=1e-13)[0] / 3600.0) / Q
+            for t in t_eval
+        ]
+    )
     # rtol 1e-10 on it ~ 0.1 Q accumulated over ~1700 steps: an SOC error of order 1e-11
     # (observed 1.0e-11 for both packs); quad adds < 1e-11 A s. 1e-9 keeps a margin of 100
     # and is 3e5 times smaller than the 0.03-point SOC change the thesis reports (§4).
@@ -154,13 +176,14 @@ def test_soc_equals_coulomb_counting(pack):
 def test_filtered_current_is_first_order(pack):
     p = PACKS[pack]
     m = BatteryModel(p)
-    I = 50.0
+    i_step = 50.0
     t = np.linspace(0.0, 5 * p.tau, 11)
-    sol = solve_ivp(lambda t, y: m.derivatives(I, y[0]), (0.0, t[-1]), [0.0, 0.0], t_eval=t,
-                    rtol=1e-10, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, y: m.derivatives(i_step, y[0]), (0.0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-10, atol=1e-12
+    )
     # Solver tolerance 1e-10 relative on |i*| <= 50 A: 1e-7 A is a margin of ~20.
-    assert np.allclose(sol.y[0], I * (1 - np.exp(-t / p.tau)), rtol=0, atol=1e-7)
-    assert np.allclose(sol.y[1], I * t / 3600.0, rtol=0, atol=1e-9)
+    assert np.allclose(sol.y[0], i_step * (1 - np.exp(-t / p.tau)), rtol=0, atol=1e-7)
+    assert np.allclose(sol.y[1], i_step * t / 3600.0, rtol=0, atol=1e-9)
 
 
 def test_soc_round_trip():
@@ -172,6 +195,7 @@ def test_soc_round_trip():
 
 # --- voltage: branches, continuity, limits ------------------------------------------
 
+
 @pytest.mark.parametrize("name", ["cell", "main", "aux"])
 @pytest.mark.parametrize("soc0", [0.02, 0.3, 0.9, 0.99])
 @pytest.mark.parametrize("i", [-20.0, 0.0, 0.7])
@@ -180,8 +204,8 @@ def test_voltage_continuous_at_zero_filtered_current(name, soc0, i):
     m = BatteryModel(p)
     it = it_from_soc(p, soc0)
     eps = 1e-13
-    from_discharge = _v_or_violation(m, i, eps, it)    # eq. 2.52 branch, i* -> 0+
-    from_charge = _v_or_violation(m, i, -eps, it)      # eq. 2.51 branch, i* -> 0-
+    from_discharge = _v_or_violation(m, i, eps, it)  # eq. 2.52 branch, i* -> 0+
+    from_charge = _v_or_violation(m, i, -eps, it)  # eq. 2.51 branch, i* -> 0-
     at_zero = _v_or_violation(m, i, 0.0, it)
     # The branches differ by (K Q/(Q-it) + K Q/(it+0.1Q)) eps, with the bracket < 10 Ω at
     # these states, i.e. < 1e-12 V; plus round-off of sums of size E_0 (~1e-16 E_0).
@@ -198,8 +222,13 @@ def test_charge_branch_finite_at_full_charge_and_at_ten_percent_extracted(name):
     i = -0.5 * p.Q  # a 0.5 C charge
     for it in (0.0, 0.1 * p.Q):
         v = m.voltage(i, i, it)
-        expected = (p.E_0 - p.R * i - p.K * p.Q / (it + 0.1 * p.Q) * i
-                    - p.K * p.Q / (p.Q - it) * it + p.A * math.exp(-p.B * it))
+        expected = (
+            p.E_0
+            - p.R * i
+            - p.K * p.Q / (it + 0.1 * p.Q) * i
+            - p.K * p.Q / (p.Q - it) * it
+            + p.A * math.exp(-p.B * it)
+        )
         assert math.isfinite(v)
         # Same expression, different association: a few ulps of E_0.
         assert v == pytest.approx(expected, rel=1e-14)
@@ -244,8 +273,9 @@ def test_voltage_finite_and_in_range_or_domain_error(name, i, i_star, s):
 
 
 @settings(max_examples=300, deadline=None)
-@given(name=batteries, a=st.floats(0.0, 500.0), b=st.floats(0.0, 500.0), s=socs,
-       i_star=st.floats(1e-3, 500.0))
+@given(
+    name=batteries, a=st.floats(0.0, 500.0), b=st.floats(0.0, 500.0), s=socs, i_star=st.floats(1e-3, 500.0)
+)
 def test_discharge_voltage_decreases_with_current(name, a, b, s, i_star):
     p = ALL[name]
     m = BatteryModel(p)
@@ -271,6 +301,7 @@ def test_charge_voltage_not_below_open_circuit(name, i, s):
 
 
 # --- discharge curve ----------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ["cell", "main", "aux"])
 @pytest.mark.parametrize("c_rate", [0.2, 1.0, 5.0])
@@ -303,19 +334,22 @@ def test_discharge_curve_uses_most_of_capacity_at_low_rate():
 
 # --- bad inputs ----------------------------------------------------------------------
 
+
 def _cell_values(**change):
     return {**{f.name: getattr(CELL, f.name) for f in dataclasses.fields(CELL)}, **change}
 
 
-@pytest.mark.parametrize("field, value", [("R", -0.01), ("Q", 0.0), ("E_0", float("nan")),
-                                          ("tau", -1.0), ("B", 0.0), ("K", "x")])
+@pytest.mark.parametrize(
+    "field, value", [("R", -0.01), ("Q", 0.0), ("E_0", float("nan")), ("tau", -1.0), ("B", 0.0), ("K", "x")]
+)
 def test_bad_parameter_named(field, value):
     with pytest.raises(ParameterError, match=rf"^{field} = "):
         BatteryParameters(**_cell_values(**{field: value}))
 
 
-@pytest.mark.parametrize("kw, field", [({"V_nom": 0.0, "Q": 1.0}, "V_nom"),
-                                       ({"V_nom": 10.0, "Q": -1.0}, "Q")])
+@pytest.mark.parametrize(
+    "kw, field", [({"V_nom": 0.0, "Q": 1.0}, "V_nom"), ({"V_nom": 10.0, "Q": -1.0}, "Q")]
+)
 def test_bad_pack_rating_named(kw, field):
     with pytest.raises(ParameterError, match=rf"^{field} = "):
         BatteryParameters.from_cell(CELL, **kw)
@@ -329,8 +363,9 @@ def test_soc_out_of_range(value):
 
 def test_missing_key_in_toml(tmp_path):
     path = tmp_path / "cell.toml"
-    path.write_text("[values]\nV_nom = 3.3\nQ = 2.3\ntau = 30.0\nE_0 = 3.366\nR = 0.01\n"
-                    "K = 0.0076\nA = 0.26422\n")
+    path.write_text(
+        "[values]\nV_nom = 3.3\nQ = 2.3\ntau = 30.0\nE_0 = 3.366\nR = 0.01\nK = 0.0076\nA = 0.26422\n"
+    )
     with pytest.raises(ParameterError, match=r"cell\.toml: missing key 'B'"):
         BatteryParameters.from_toml(path)
 
@@ -363,7 +398,7 @@ def test_it_domain_message():
 def test_voltage_out_of_range_raises():
     m = BatteryModel(CELL)
     with pytest.raises(BatteryDomainError, match=r"^battery voltage V = -.* V is outside \[0, 6\.732\] V"):
-        m.voltage(400.0, 400.0, 1.0)   # deep discharge at ~170 C
+        m.voltage(400.0, 400.0, 1.0)  # deep discharge at ~170 C
     with pytest.raises(BatteryDomainError, match=r"outside \[0, 6\.732\] V"):
         m.voltage(-400.0, -400.0, 1.0)  # charging far above 2 E_0
 

@@ -7,15 +7,27 @@ import pytest
 from scipy.optimize import brentq
 
 from hbrake import ParameterError
-from hbrake.machine import (DqModel, InductionMachineParameters, K_s, K_s_inv, abc_to_qd0,
-                            exact_circuit, power_qd0, qd0_to_abc, rotation,
-                            simulate_fixed_supply, thesis_table_ii, thesis_table_iii,
-                            torque_approx_circuit)
+from hbrake.machine import (
+    DqModel,
+    InductionMachineParameters,
+    K_s,
+    K_s_inv,
+    abc_to_qd0,
+    exact_circuit,
+    power_qd0,
+    qd0_to_abc,
+    rotation,
+    simulate_fixed_supply,
+    thesis_table_ii,
+    thesis_table_iii,
+    torque_approx_circuit,
+)
 
 MACHINES = [thesis_table_ii, thesis_table_iii]
 
 
 # --- transforms ---------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("theta", [0.0, 0.3, 2.0, -1.1, 5.5])
 def test_transform_round_trip(theta):
@@ -53,6 +65,7 @@ def test_power_same_in_abc_and_qd0():
 
 # --- dq model against the equivalent circuit ----------------------------------------
 
+
 @pytest.mark.parametrize("machine", MACHINES)
 @pytest.mark.parametrize("s", [-0.5, -0.1, 0.02, 0.3, 1.0, 1.5, 1.9])
 def test_locked_speed_settles_to_exact_circuit_torque(machine, s):
@@ -61,8 +74,9 @@ def test_locked_speed_settles_to_exact_circuit_torque(machine, s):
     m = DqModel(p)
     # Run for 20 time constants of the slowest electrical mode: transient < e^-20 ~ 2e-9.
     slowest = min(-np.linalg.eigvals(m.state_matrix(p.omega_b, w_r)[0]).real)
-    sol = simulate_fixed_supply(p, p.V_phase_peak, 0.0, p.omega_b, 20.0 / slowest,
-                                locked_omega_r=w_r, rtol=1e-11, atol=1e-10)
+    sol = simulate_fixed_supply(
+        p, p.V_phase_peak, 0.0, p.omega_b, 20.0 / slowest, locked_omega_r=w_r, rtol=1e-11, atol=1e-10
+    )
     F = sol.y[:4, -1]
     i = m.currents(*F)
     T_dq = m.torque(F[0], F[1], i[0], i[1])
@@ -95,6 +109,7 @@ def test_approximate_circuit_close_to_exact_near_rated_slip():
 
 # --- free acceleration --------------------------------------------------------------
 
+
 def test_free_acceleration_3hp_reaches_95_percent_at_0_334_s():
     p = thesis_table_iii()
     assert p.J == 0.089  # Krause's value (assumption register)
@@ -120,15 +135,28 @@ def test_free_acceleration_energy_balance():
 
 # --- inputs -------------------------------------------------------------------------
 
+
 def _params(**kw):
-    base = dict(V_ll_rms=220.0, P=4, R_s=0.435, R_r=0.816, X_ls=0.754, X_lr=0.754,
-                X_m=26.13, f_b=60.0, T_b=11.9, I_b=5.8, J=0.089)
+    base = dict(
+        V_ll_rms=220.0,
+        P=4,
+        R_s=0.435,
+        R_r=0.816,
+        X_ls=0.754,
+        X_lr=0.754,
+        X_m=26.13,
+        f_b=60.0,
+        T_b=11.9,
+        I_b=5.8,
+        J=0.089,
+    )
     base.update(kw)
     return InductionMachineParameters(**base)
 
 
-@pytest.mark.parametrize("field, value", [("R_s", -0.1), ("R_r", 0.0), ("X_m", -1.0),
-                                          ("J", 0.0), ("P", 3), ("P", 0), ("P", 2.5)])
+@pytest.mark.parametrize(
+    "field, value", [("R_s", -0.1), ("R_r", 0.0), ("X_m", -1.0), ("J", 0.0), ("P", 3), ("P", 0), ("P", 2.5)]
+)
 def test_bad_machine_parameter_named(field, value):
     with pytest.raises(ParameterError, match=rf"^{field} = "):
         _params(**{field: value})

@@ -9,11 +9,26 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hbrake import ParameterError
-from hbrake.vehicle import (V_EPS, VehicleParameters, accel_constant_power,
-                            accel_constant_torque, dVx_dt, drive_line_efficiency, F_aero,
-                            F_gravity, F_roll, F_x_friction, kinetic_energy, road_load_force,
-                            shaft_dynamics, slip, thesis_table_i, tractive_effort_max,
-                            traction_power, vehicle_speed)
+from hbrake.vehicle import (
+    V_EPS,
+    F_aero,
+    F_gravity,
+    F_roll,
+    F_x_friction,
+    VehicleParameters,
+    accel_constant_power,
+    accel_constant_torque,
+    drive_line_efficiency,
+    dVx_dt,
+    kinetic_energy,
+    road_load_force,
+    shaft_dynamics,
+    slip,
+    thesis_table_i,
+    traction_power,
+    tractive_effort_max,
+    vehicle_speed,
+)
 
 P = thesis_table_i()
 J_MOTOR = 1.662 + 0.089  # both rotors of the thesis's machines (assumption register), kg m^2
@@ -28,6 +43,7 @@ def _kinetic_power(p, J_motor, omega_m, a):
 
 # --- parameters ---------------------------------------------------------------------
 
+
 def test_table_i_loads():
     assert (P.m_v, P.C_d, P.A_f, P.f_r, P.r_w, P.g_dr) == (1313.0, 0.3, 1.746, 0.009, 0.29, 4.1)
     assert (P.eta_dr, P.s_x, P.mu_s0, P.P_m, P.T_m) == (0.95, 0.1, 3.4, 50000.0, 400.0)
@@ -36,19 +52,22 @@ def test_table_i_loads():
     assert P.r_eff == pytest.approx(0.261, rel=1e-15)  # 0.29 * 0.9, round-off only
 
 
-@pytest.mark.parametrize("field, bad, range_text", [
-    ("m_v", -1313.0, "(0, inf)"),
-    ("A_f", 0.0, "(0, inf)"),
-    ("r_w", -0.29, "(0, inf)"),
-    ("g_dr", 0.0, "(0, inf)"),
-    ("eta_dr", 1.2, "(0, 1]"),
-    ("eta_dr", 0.0, "(0, 1]"),
-    ("s_x", 1.0, "[0, 1)"),
-    ("s_x", -0.1, "[0, 1)"),
-    ("f_r", -0.009, "[0, inf)"),
-    ("C_d", -0.3, "[0, inf)"),
-    ("rho", 0.0, "(0, inf)"),
-])
+@pytest.mark.parametrize(
+    "field, bad, range_text",
+    [
+        ("m_v", -1313.0, "(0, inf)"),
+        ("A_f", 0.0, "(0, inf)"),
+        ("r_w", -0.29, "(0, inf)"),
+        ("g_dr", 0.0, "(0, inf)"),
+        ("eta_dr", 1.2, "(0, 1]"),
+        ("eta_dr", 0.0, "(0, 1]"),
+        ("s_x", 1.0, "[0, 1)"),
+        ("s_x", -0.1, "[0, 1)"),
+        ("f_r", -0.009, "[0, inf)"),
+        ("C_d", -0.3, "[0, inf)"),
+        ("rho", 0.0, "(0, inf)"),
+    ],
+)
 def test_bad_value_names_parameter_and_range(field, bad, range_text):
     with pytest.raises(ParameterError) as exc:
         dataclasses.replace(P, **{field: bad})
@@ -61,8 +80,10 @@ def test_not_a_number_named():
         dataclasses.replace(P, m_v="heavy")
 
 
-TABLE = ("m_v = 1313.0\nC_d = 0.3\nA_f = 1.746\nf_r = 0.009\nr_w = 0.29\ng_dr = 4.1\n"
-         "eta_dr = 0.95\ns_x = 0.1\nmu_s0 = 3.4\nP_m = 50000.0\n")
+TABLE = (
+    "m_v = 1313.0\nC_d = 0.3\nA_f = 1.746\nf_r = 0.009\nr_w = 0.29\ng_dr = 4.1\n"
+    "eta_dr = 0.95\ns_x = 0.1\nmu_s0 = 3.4\nP_m = 50000.0\n"
+)
 
 
 def test_missing_and_misspelt_key_named(tmp_path):
@@ -82,17 +103,23 @@ def test_missing_and_misspelt_key_named(tmp_path):
 
 # --- eqs 2.1–2.18 ----------------------------------------------------------------------
 
+
 def test_forces_and_eq_2_6():
     V, w_w, alpha = 12.0, 45.0, 0.05
     s = slip(P.r_w, w_w, V)
     # eq. 2.8 inverts eq. 2.3; round-off only: 1e-14.
     assert P.r_w * w_w * (1 - s) == pytest.approx(V, rel=1e-14)
-    expected = (P.mu_s0 * s * P.m_v * P.g * math.cos(alpha) - 0.5 * 1.2 * 0.3 * 1.746 * V ** 2
-                - 0.009 * 1313 * 9.81 * math.cos(alpha) - 1313 * 9.81 * math.sin(alpha)) / 1313
+    expected = (
+        P.mu_s0 * s * P.m_v * P.g * math.cos(alpha)
+        - 0.5 * 1.2 * 0.3 * 1.746 * V**2
+        - 0.009 * 1313 * 9.81 * math.cos(alpha)
+        - 1313 * 9.81 * math.sin(alpha)
+    ) / 1313
     # Same arithmetic in another order: 1e-12.
     assert dVx_dt(P, V, w_w, alpha) == pytest.approx(expected, rel=1e-12)
     assert dVx_dt(P, V, w_w) == pytest.approx(
-        (F_x_friction(P, s) - F_aero(P, V) - F_roll(P)) / P.m_v, rel=1e-12)
+        (F_x_friction(P, s) - F_aero(P, V) - F_roll(P)) / P.m_v, rel=1e-12
+    )
     assert F_gravity(P, 0.0) == 0.0
     assert F_aero(P, 10.0, V_wind=5.0) == pytest.approx(P.k_aero * 225.0, rel=1e-14)
     with pytest.raises(ParameterError, match="omega_w"):
@@ -125,7 +152,8 @@ def test_eq_2_15_continuous_at_base_speed():
     # Constant power above base: F V_x = P_m η_f, round-off only.
     w = 2.5 * w_b
     assert tractive_effort_max(P, w) * vehicle_speed(P, w) == pytest.approx(
-        P.P_m * drive_line_efficiency(P), rel=1e-14)
+        P.P_m * drive_line_efficiency(P), rel=1e-14
+    )
     # eqs 2.16 and 2.17 also meet at the base speed: same tolerance as above.
     V_b = vehicle_speed(P, w_b)
     assert accel_constant_power(P, V_b) == pytest.approx(accel_constant_torque(P, V_b), rel=1e-12)
@@ -144,13 +172,15 @@ def test_road_load_at_standstill_is_zero():
 
 # --- shaft dynamics ----------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("omega_m", [1.0, 50.0, 183.0])
 def test_J_shaft_is_kinetic_energy_equivalent(omega_m):
     V = vehicle_speed(P, omega_m)
     # Round-off only: 1e-14.
-    assert P.J_shaft == pytest.approx(2 * (0.5 * P.m_v * V ** 2) / omega_m ** 2, rel=1e-14)
+    assert P.J_shaft == pytest.approx(2 * (0.5 * P.m_v * V**2) / omega_m**2, rel=1e-14)
     assert kinetic_energy(P, J_MOTOR, omega_m) == pytest.approx(
-        0.5 * J_MOTOR * omega_m ** 2 + 0.5 * P.m_v * V ** 2, rel=1e-14)
+        0.5 * J_MOTOR * omega_m**2 + 0.5 * P.m_v * V**2, rel=1e-14
+    )
 
 
 def _assert_energy_balance(p, J_motor, T_e, omega_m):
@@ -164,8 +194,12 @@ def _assert_energy_balance(p, J_motor, T_e, omega_m):
 
 
 @settings(max_examples=300, deadline=None)
-@given(T_e=st.floats(-2000.0, 2000.0), omega_m=st.floats(1e-3, 600.0),
-       J_motor=st.floats(0.0, 3.0), eta=st.floats(0.5, 1.0))
+@given(
+    T_e=st.floats(-2000.0, 2000.0),
+    omega_m=st.floats(1e-3, 600.0),
+    J_motor=st.floats(0.0, 3.0),
+    eta=st.floats(0.5, 1.0),
+)
 def test_energy_conservation(T_e, omega_m, J_motor, eta):
     """T_e ω = dKE/dt + F_L V_x + P_loss.
 
