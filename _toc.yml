@@ -23,6 +23,7 @@ parts:
       - file: book/errata
       - file: book/assumptions
       - file: book/reproduction
+      - file: book/metrics
   - caption: Back matter
     chapters:
       - file: book/references
