@@ -173,14 +173,14 @@ class Drive:
             rates["aux"], (v_aux, P_aux) = self.aux.evaluate(x_aux, c, V_supply, shaft.omega_r)
         rates["shaft"], s = self.shaft.evaluate(shaft, T_e)
         rates["ledger"] = LedgerState(
-            m.P_in if m else zero,
-            P_aux,
-            m.p_cu if m else zero,
-            c.p_cu if c else zero,
-            s.P_dl,
-            s.P_load,
-            b1.V * b1.i,
-            b2.V * b2.i if b2 else zero,
+            E_in_main=m.P_in if m else zero,
+            E_in_aux=P_aux,
+            E_cu_main=m.p_cu if m else zero,
+            E_cu_aux=c.p_cu if c else zero,
+            E_dl=s.P_dl,
+            E_load=s.P_load,
+            E_batt_1=b1.V * b1.i,
+            E_batt_2=b2.V * b2.i if b2 else zero,
         )
         dy = [r + zero for p, _ in self.layout.parts for r in rates[p]]
         out: dict[str, Any] = {}

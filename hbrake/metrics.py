@@ -47,6 +47,8 @@ class RunView:
     """:func:`hbrake.scenarios.ledger` from t = 0 to the stop."""
     ledger_braking: dict
     """The same from the brake to the stop."""
+    n_before: int
+    """Rows of ``frame`` sampled before the brake command (the phases before it)."""
 
     @cached_property
     def braking(self) -> pd.DataFrame:
@@ -56,8 +58,8 @@ class RunView:
 
     @cached_property
     def before(self) -> pd.DataFrame:
-        """Samples before the brake."""
-        return self.frame[self.frame.time_s < self.t_brake]
+        """Samples before the brake (up to its left limit)."""
+        return self.frame.iloc[: self.n_before]
 
     def state(self, y: np.ndarray, name: str) -> float:
         """The state ``part.name`` of ``y``."""

@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 
 from hbrake import assumptions, metrics
 from hbrake._validate import ParameterError, number
-from hbrake.battery import BatteryModel, thesis_pack_aux, thesis_pack_main
+from hbrake.battery import BatteryDomainError, BatteryModel, thesis_pack_aux, thesis_pack_main
 from hbrake.components import (
     COUPLINGS,
     Battery,
@@ -196,10 +196,15 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
                 f"at t = 0 s: no loaded steady state: the machine cannot carry "
                 f"{shaft.T_L:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)"
             )
-        w_r = brentq(f, 0.5 * w_b, w_b, xtol=1e-13)
+        # Upper end just above synchronous speed, where the torque is negative: the bracket
+        # holds down to no load (T_L = 0: the root is synchronous speed itself).
+        w_r = brentq(f, 0.5 * w_b, w_b * (1.0 + 1e-9), xtol=1e-13)
         _, F, i = torque_at(w_r, v_qs)
         i_new = 1.5 * k * i[0] if drive.battery_1.coupling.name == "power" else i[0]
-        V_new = b.voltage(i_new, i_new, it)
+        try:
+            V_new = b.voltage(i_new, i_new, it)
+        except BatteryDomainError as exc:
+            raise SimulationError(f"at t = 0 s: no loaded steady state: {exc}") from None
         if abs(V_new - V) < 1e-12 * V:
             break
         V = V_new
@@ -249,6 +254,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
                 {"standstill": None},
                 (Crossing("standstill", "shaft.omega_r", 0.0),),
                 plug,
+                braking=True,
             ),
         ], ()
     t_brake = v["foc.t_brake"]
@@ -257,7 +263,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
     # (§4.3): at foc.omega_stop; a mechanical device holds the vehicle after that.
     stop = Crossing("standstill", "shaft.omega_r", v["foc.omega_stop"] * drive.pole_pairs)
     kinks = drive.main.command.breakpoints
-    braking = Phase("braking", t_brake + T_LIMIT, {"standstill": None}, (stop,))
+    braking = Phase("braking", t_brake + T_LIMIT, {"standstill": None}, (stop,), braking=True)
     if scenario == "regen":
         return [Phase("accelerating", t_brake, {"t_end": "braking"}), braking], kinks
     frac = v["hybrid.engage_fraction"]
@@ -275,6 +281,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
         t_brake + T_LIMIT,
         {"standstill": None, "engage": "hybrid braking"},
         (stop, Crossing("engage", "shaft.omega_r", lambda y: frac * y[k])),
+        braking=True,
     )
     return [Phase("accelerating", t_brake, {"t_end": "regenerative braking"}), regen, hybrid], kinks
 
@@ -285,6 +292,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
 def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
     """States and outputs on a uniform grid plus each segment's end points."""
     ts, ys, outs, on = [], [], [], []
+    n_before = 0
     for seg in segs:
         t0, t1 = seg.t[0], seg.t[-1]
         dt = dts[0] if t1 <= t_brake else dts[1]
@@ -296,9 +304,10 @@ def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
         ys.append(Y)
         outs.append(out)
         on.append(np.full(t.size, seg.drive.aux is not None and seg.drive.aux.on > 0.0))
+        n_before += 0 if seg.phase.braking else t.size
     keys = outs[0].keys()
     sig = {k: np.concatenate([np.broadcast_to(o[k], ts[n].shape) for n, o in enumerate(outs)]) for k in keys}
-    return np.concatenate(ts), np.concatenate(ys, axis=1), sig, np.concatenate(on)
+    return np.concatenate(ts), np.concatenate(ys, axis=1), sig, np.concatenate(on), n_before
 
 
 def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
@@ -427,7 +436,8 @@ def ledger(drive: Drive, y0, y1) -> dict:
         "battery_terminal_j": float(battery),
         "machine_input_j": float(source),
         "coupling_mismatch_j": float(battery - source),
-        "residual": float(max(abs(r_machine), abs(r_conv)) / scale),
+        # No energy moved (a braking phase of no duration): nothing to balance.
+        "residual": float(max(abs(r_machine), abs(r_conv)) / scale) if scale > 0.0 else 0.0,
     }
 
 
@@ -455,7 +465,7 @@ def run(
     phases, kinks = plan(scenario, drive, v)
     segs = simulate(drive, y0, phases, kinks, rtol, engine, solver)
     t_brake, t_stop = v[f"{prefix}.t_brake"], float(segs[-1].t[-1])
-    t, Y, sig, aux_on = _sample(segs, DT_OUT[scenario], t_brake)
+    t, Y, sig, aux_on, n_before = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
     df = _frame(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
@@ -472,5 +482,6 @@ def run(
         sum(s.evaluations for s in segs),
         ledger(braking_drive, y0, ys),
         ledger(braking_drive, yb, ys),
+        n_before,
     )
     return Result(scenario, df, v, metrics.compute(view))

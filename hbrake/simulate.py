@@ -22,6 +22,8 @@ from scipy.integrate import solve_ivp
 
 from hbrake.drive import Drive, SimulationError
 
+MIN_DURATION = 1e-12
+"""Relative duration (of the time, at least 1 s) below which a segment is instantaneous."""
 MAX_SEGMENTS = 64
 """Bound on the segments of one run (phases × kinks): the loop always ends."""
 
@@ -50,13 +52,15 @@ class Phase:
     ends: tuple[Crossing, ...] = ()
     switch: Callable[[Drive], Drive] | None = None
     """What changes when the phase begins."""
+    braking: bool = False
+    """A phase after the brake command."""
 
 
 @dataclass(frozen=True)
 class Segment:
     """One integrated piece: its phase, drive, accepted steps and dense output."""
 
-    phase: str
+    phase: Phase
     drive: Drive
     t: np.ndarray
     """Accepted step times (s)."""
@@ -70,7 +74,7 @@ class Segment:
 
 
 def _scipy_segment(
-    phase: str,
+    phase: Phase,
     drive: Drive,
     y0,
     t0: float,
@@ -117,7 +121,7 @@ def _scipy_segment(
 
 
 def _compiled_segment(
-    phase: str,
+    phase: Phase,
     drive: Drive,
     y0,
     t0: float,
@@ -138,6 +142,21 @@ def _compiled_segment(
         check_domain(drive, ends[1:], y[:, None])
         raise SimulationError(f"solver failed at t = {t:.6g} s ({state_text(drive, y)}): {result}")
     return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
+
+
+def _instant(phase: Phase, drive: Drive, y, t0: float, t1: float, fired: str | None) -> Segment:
+    """A segment of no (or negligible) duration: the state holds from ``t0`` to ``t1``."""
+    y = np.asarray(y, float)
+    check_domain(drive, np.array([t0]), y[:, None])
+    return Segment(
+        phase,
+        drive,
+        np.array([t0, t1]),
+        np.column_stack([y, y]),
+        lambda ts: np.repeat(y[:, None], np.size(ts), axis=1),
+        fired,
+        0,
+    )
 
 
 def state_text(drive: Drive, y) -> str:
@@ -227,10 +246,17 @@ def simulate(
                 for c in phase.ends
             ]
         t_next = min([k for k in kinks if t < k < phase.t_end] + [phase.t_end])
-        if engine == "scipy":
-            seg = _scipy_segment(phase.name, drive, y, t, t_next, crossings, rtol)
+        # A phase that ends where it begins: already at or below a level, or no duration
+        # (shorter than the resolution of the time axis; 1e-300 s would stall a solver).
+        at_once = next((name for name, k, level in crossings if y[k] <= level), None)
+        if at_once is not None:
+            seg = _instant(phase, drive, y, t, t, at_once)
+        elif t_next - t <= MIN_DURATION * max(1.0, abs(t)):
+            seg = _instant(phase, drive, y, t, t_next, None)
+        elif engine == "scipy":
+            seg = _scipy_segment(phase, drive, y, t, t_next, crossings, rtol)
         else:
-            seg = _compiled_segment(phase.name, drive, y, t, t_next, crossings, rtol, solver)
+            seg = _compiled_segment(phase, drive, y, t, t_next, crossings, rtol, solver)
         segments.append(seg)
         t, y = float(seg.t[-1]), seg.y[:, -1]
         fired = seg.fired or ("t_end" if t >= phase.t_end else None)
