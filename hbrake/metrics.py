@@ -58,8 +58,11 @@ class RunView:
 
     @cached_property
     def before(self) -> pd.DataFrame:
-        """Samples before the brake (up to its left limit)."""
-        return self.frame.iloc[: self.n_before]
+        """Samples before the brake: those strictly before it, else (a brake at the very
+        start) its left limit."""
+        pre = self.frame.iloc[: self.n_before]
+        strictly = pre[pre.time_s < self.t_brake]
+        return strictly if len(strictly) else pre
 
     def state(self, y: np.ndarray, name: str) -> float:
         """The state ``part.name`` of ``y``."""
