@@ -33,6 +33,10 @@ class ParameterError(ValueError):
     """A parameter is missing, unknown, not a number or outside its range."""
 
 
+class SimulationError(RuntimeError):
+    """The simulation could not complete for a physical reason; the message says when."""
+
+
 class DataFileError(ParameterError):
     """A data file (``data/*.toml``) is unreadable or holds a bad key or value.
 

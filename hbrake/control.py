@@ -128,12 +128,16 @@ def regenerative_torque_limit(lambda_dr, omega_r, P: float, R_r: float):
     ``|T_e| <= 3/2 · P/2 · lambda_dr**2 · omega_r / R_r``: the thesis's condition
     "ensuring that the direction of omega_e is not negative" for regeneration.
     """
+    if type(R_r) is float and not R_r > 0.0:
+        positive("R_r", R_r, "ohm")
     xp = namespace(lambda_dr, omega_r)
     return 0.75 * P * lambda_dr * lambda_dr * xp.maximum(omega_r, 0.0) / R_r
 
 
 def i_qs_command(T_e_star, lambda_dr, P: float, L_r: float, L_m: float):
-    """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A)."""
+    """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A); ``lambda_dr`` ≠ 0."""
+    if type(lambda_dr) is float and lambda_dr == 0.0:
+        raise ParameterError("lambda_dr = 0.0 is out of range: the rotor flux must be non-zero")
     return 4.0 / (3.0 * P) * L_r / L_m * T_e_star / lambda_dr
 
 
@@ -173,6 +177,12 @@ class SpeedCommand:
     """Brake command time (s)."""
     decel: float
     """Deceleration of the command after ``t_brake`` (rad/s²)."""
+
+    def __post_init__(self):
+        for field, unit in (("peak", "rad/s"), ("t_brake", "s")):
+            object.__setattr__(self, field, number(field, getattr(self, field), 0.0, unit=unit))
+        for field, unit in (("t_ramp", "s"), ("decel", "rad/s^2")):
+            object.__setattr__(self, field, positive(field, getattr(self, field), unit))
 
     def __call__(self, t):
         """The command at ``t`` (rad/s)."""

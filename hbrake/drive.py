@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from hbrake._validate import SimulationError as SimulationError
 from hbrake.components import (
     Battery,
     FocMachine,
@@ -60,10 +61,6 @@ OUTPUTS = (
     "margin_2",
 )
 """The signals :meth:`Drive.evaluate` returns (zero where the part is absent)."""
-
-
-class SimulationError(RuntimeError):
-    """The simulation could not complete for a physical reason; the message says when."""
 
 
 @dataclass(frozen=True)

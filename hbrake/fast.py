@@ -95,8 +95,9 @@ for _cls in (
 
 
 def device(drive: Drive) -> Drive:
-    """``drive`` with its numbers as float64 JAX arrays (cheap to pass to compiled code)."""
-    return jax.tree_util.tree_map(lambda x: jnp.asarray(x, jnp.float64), drive)
+    """``drive`` with its numbers as float64 NumPy scalars: compiled code takes them as
+    arguments without a retrace (``jnp.asarray`` per leaf costs ~50 µs a leaf)."""
+    return jax.tree_util.tree_map(np.float64, drive)
 
 
 @jax.jit
@@ -131,15 +132,27 @@ import optimistix as optx  # noqa: E402
 MAX_CROSSINGS = 2
 """Event slots of a compiled segment (unused slots never fire), so that one compilation
 serves every phase of a drive."""
-MAX_STEPS = 50_000
-"""Bound on the steps of one segment (the dense output's buffer has this many entries)."""
+MAX_STEPS = 4096
+"""Steps of the first attempt at a segment (the dense output's buffer has this many
+entries: its size, not the steps taken, sets the cost of a step's write, measured 2.4×
+faster per step on regen than 50,000). A segment that needs more is solved again with
+:data:`GROWTH` times the buffer, up to :data:`MAX_STEPS_LIMIT`."""
+GROWTH = 8
+MAX_STEPS_LIMIT = 4096 * 8**3
+"""Bound on the steps of one segment."""
+PID = {"pcoeff": 0.3, "icoeff": 0.3}
+"""PID step-size control (the I-only default: ``pcoeff = 0, icoeff = 1``). Measured on the
+hybrid stop with Kvaerno5 at rtol 1e-6: 1,962 accepted steps against 3,249 (regen 620
+against 963), every metric within 0.1 % of the reference (benchmarks/run.py)."""
+ROOT_TOL = 1e-12
+"""Tolerance of the Newton root finder that locates the events (s, on the event time)."""
 
 
 def _rates_term(t, y, drive):
     return drive.evaluate(t, y, outputs=False)[0]
 
 
-def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver):
+def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver, max_steps: int):
     def crossing(k):
         def cond(t, y, args, **kwargs):
             return y[index[k]] - levels[k]
@@ -151,7 +164,7 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver):
 
     event = diffrax.Event(
         [crossing(k) for k in range(MAX_CROSSINGS)] + [domain],
-        root_finder=optx.Newton(rtol=1e-12, atol=1e-12),
+        root_finder=optx.Newton(rtol=ROOT_TOL, atol=ROOT_TOL),
     )
     return diffrax.diffeqsolve(
         diffrax.ODETerm(_rates_term),
@@ -162,28 +175,49 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver):
         y0,
         args=drive,
         saveat=diffrax.SaveAt(t1=True, dense=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, **PID),
         event=event,
-        max_steps=MAX_STEPS,
+        max_steps=max_steps,
         throw=False,
     )
 
 
 SOLVERS = {
     "tsit5": diffrax.Tsit5,
-    "kvaerno5": diffrax.Kvaerno5,
-    "kvaerno3": diffrax.Kvaerno3,
+    "dopri5": diffrax.Dopri5,
     "dopri8": diffrax.Dopri8,
     "bosh3": diffrax.Bosh3,
+    "kvaerno3": diffrax.Kvaerno3,
+    "kvaerno4": diffrax.Kvaerno4,
+    "kvaerno5": diffrax.Kvaerno5,
 }
-"""The diffrax solvers the benchmark measures (explicit: Tsit5, Dopri8, Bosh3; implicit
-with an autodiff Jacobian: Kvaerno3, Kvaerno5)."""
+"""The diffrax solvers the benchmark measures (explicit: Tsit5, Dopri5, Dopri8, Bosh3;
+implicit with an autodiff Jacobian: Kvaerno3, Kvaerno4, Kvaerno5)."""
 
 
-@jax.jit(static_argnames=("solver",))
-def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5"):
+@jax.jit(static_argnames=("solver", "max_steps"))
+def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5", max_steps=MAX_STEPS):
     """One segment: the diffrax solution from ``t0`` to ``t1`` or the first event."""
-    return _solve(drive, y0, t0, t1, index, levels, rtol, atol, SOLVERS[solver]())
+    return _solve(drive, y0, t0, t1, index, levels, rtol, atol, SOLVERS[solver](), max_steps)
+
+
+@jax.jit(static_argnames=("solver", "max_steps"))
+def solve_batch(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5", max_steps=MAX_STEPS):
+    """:func:`solve_segment` for a batch: every argument but ``rtol`` has a leading member
+    axis (``drive``: a pytree of stacked numbers); each member ends at its own event."""
+
+    def one(d, y, a, b, i, lv, tol):
+        return _solve(d, y, a, b, i, lv, rtol, tol, SOLVERS[solver](), max_steps)
+
+    return jax.vmap(one)(drive, y0, t0, t1, index, levels, atol)
+
+
+def _slots(crossings) -> list:
+    return list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
+
+
+def _steps_exhausted(result) -> bool:
+    return bool(result == diffrax.RESULTS.max_steps_reached)
 
 
 def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solver: str):
@@ -192,34 +226,61 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
     ``crossings`` are ``(name, state index, level)``; ``fired`` is the name of the event that
     ended it, ``"domain"`` for the domain margin, or ``None``.
     """
-    slots = list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
-    sol = solve_segment(
+    slots = _slots(crossings)
+    args = (
         device(drive),
-        jnp.asarray(y0),
-        t0,
-        t1,
-        jnp.array([k for _, k, _ in slots]),
-        jnp.array([lv for _, _, lv in slots], jnp.float64),
-        rtol,
-        jnp.asarray(drive.atol),
-        solver=solver,
+        np.asarray(y0, np.float64),
+        np.float64(t0),
+        np.float64(t1),
+        np.array([k for _, k, _ in slots]),
+        np.array([lv for _, _, lv in slots], np.float64),
+        np.float64(rtol),
+        drive.atol,
     )
+    max_steps = MAX_STEPS
+    while True:
+        sol = solve_segment(*args, solver=solver, max_steps=max_steps)
+        if not _steps_exhausted(sol.result) or max_steps >= MAX_STEPS_LIMIT:
+            break
+        max_steps *= GROWTH
     fired = None
     if sol.event_mask is not None:
-        mask = [bool(m) for m in sol.event_mask]
+        mask = [bool(m) for m in np.asarray(sol.event_mask)]
         names = [n for n, _, _ in slots] + ["domain"]
         fired = next((n for n, hit in zip(names, mask, strict=True) if hit), None)
     return (
         float(sol.ts[-1]),
         np.asarray(sol.ys[-1]),
-        lambda ts: np.asarray(dense_states(sol, jnp.asarray(ts))),
+        lambda ts: _dense(sol, ts),
         fired,
         int(sol.stats["num_steps"]),
         sol.result,
     )
 
 
+def _bucket(n: int) -> int:
+    """Padded length of an output grid (a power of two ≥ 16): one compilation per bucket."""
+    return max(16, 1 << max(n - 1, 0).bit_length())
+
+
+def _dense(sol, ts, member=None) -> np.ndarray:
+    """States × times from a segment's dense output (``member`` of a batched solution)."""
+    ts = np.atleast_1d(np.asarray(ts, np.float64))
+    padded = np.full(_bucket(ts.size), ts[-1] if ts.size else 0.0)
+    padded[: ts.size] = ts
+    if member is None:
+        return np.asarray(dense_states(sol, padded))[:, : ts.size]
+    return np.asarray(dense_member(sol, member, padded))[:, : ts.size]
+
+
 @jax.jit
 def dense_states(sol, ts):
     """States at the times ``ts`` (states × times) from a segment's dense output."""
     return jax.vmap(sol.evaluate)(ts).T
+
+
+@jax.jit
+def dense_member(sol, member, ts):
+    """:func:`dense_states` of member ``member`` of a batched solution."""
+    one = jax.tree_util.tree_map(lambda x: x[member], sol)
+    return jax.vmap(one.evaluate)(ts).T

@@ -28,6 +28,7 @@ from hbrake import assumptions
 from hbrake._validate import (
     DATA_DIR,
     ParameterError,
+    SimulationError,
     build,
     finite_result,
     instance,
@@ -436,6 +437,7 @@ def simulate_fixed_supply(
     input energy 3/2 (v_qs i_qs + v_ds i_ds) and the copper losses (J), for the energy check.
     Returns scipy's ``OdeResult`` (dense output on).
     """
+    t_end = number("t_end", t_end, 0.0, 3600.0, low_open=True, unit="s")
     from scipy.integrate import solve_ivp
 
     m = DqModel(p)
@@ -465,7 +467,7 @@ def simulate_fixed_supply(
         rhs, (0.0, t_end), y0, method="DOP853", rtol=rtol, atol=atol, dense_output=True, max_step=max_step
     )
     if not sol.success:
-        raise RuntimeError(
+        raise SimulationError(
             f"dq model integration failed at t = {sol.t[-1]:.6g} s, state {sol.y[:, -1]}: {sol.message}"
         )
     return sol

@@ -175,6 +175,9 @@ LIMITS = {
 }
 """The limits of §2.4 checked on accepted steps, and what leaving each means."""
 
+RUNAWAY = 5.0
+"""Demand / power limit above which a battery failure is reported as a controller runaway."""
+
 BOUNDARY = 1e-6
 """Relative distance to a limit at which a run that ended on it counts as having left it."""
 
@@ -213,8 +216,23 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
             raise SimulationError(
                 f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
                 f"{out[f'v_batt_{n}'][k]:.6g} V, i = {out[f'i_batt_{n}'][k]:.6g} A, "
-                f"it = {s.it[k]:.6g} Ah; {state_text(drive, y[:, k])})"
+                f"it = {s.it[k]:.6g} Ah{_demand(drive, out, k)}; {state_text(drive, y[:, k])})"
             )
+
+
+def _demand(drive: Drive, out: dict, k: int) -> str:
+    """The main motor's demand where it is far (:data:`RUNAWAY` times) above its power limit:
+    copper losses explain a demand somewhat above it, not that; then the controllers, not
+    the battery, are at fault."""
+    if drive.main is None:
+        return ""
+    P, P_max = float(np.broadcast_to(out["P_in_main"], np.shape(out["v_batt_1"]))[k]), drive.main.speed.P_max
+    if abs(P) <= RUNAWAY * P_max:
+        return ""
+    return (
+        f"; the main motor demands {P:.6g} W, {abs(P) / P_max:.3g} times its power limit "
+        f"foc.P_max = {P_max:.6g} W: its controllers do not hold the command"
+    )
 
 
 ENGINES = ("scipy", "diffrax")
