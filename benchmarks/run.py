@@ -33,6 +33,8 @@ def max_change(a: dict, b: dict) -> tuple[float, str]:
     """Largest relative difference of the result metrics (and its name)."""
     worst, name = 0.0, ""
     for k in RESULTS:
+        if k not in a or k not in b:
+            continue
         va, vb = a[k], b[k]
         if not (math.isfinite(va) and math.isfinite(vb)):
             continue

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import threading
 from pathlib import Path
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from hbrake import components as c
@@ -226,6 +226,12 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
     ``crossings`` are ``(name, state index, level)``; ``fired`` is the name of the event that
     ended it, ``"domain"`` for the domain margin, or ``None``.
     """
+    batch = getattr(_local, "batch", None)
+    if batch is not None:
+        reply = batch.ask(_local.member, (drive, y0, t0, t1, list(crossings)))
+        if isinstance(reply, BaseException):
+            raise reply
+        return reply
     slots = _slots(crossings)
     args = (
         device(drive),
@@ -284,3 +290,166 @@ def dense_member(sol, member, ts):
     """:func:`dense_states` of member ``member`` of a batched solution."""
     one = jax.tree_util.tree_map(lambda x: x[member], sol)
     return jax.vmap(one.evaluate)(ts).T
+
+
+# --- many parameter sets of one scenario at once -----------------------------------------
+
+BATCH_CHUNK = 50
+"""Members solved together by :func:`run_batch` (the dense-output buffers of a chunk are
+held at once: Kvaerno5 keeps ~2 KB a step of the 14-state hybrid drive, so 50 members ×
+4,096 steps ≈ 0.4 GB); a shorter last chunk is padded, so one compilation serves all."""
+
+_local = threading.local()
+"""``_local.batch``: the :class:`_Batch` that the current thread's segments go to."""
+
+
+def _stack(trees):
+    return jax.tree_util.tree_map(lambda *xs: np.stack([np.float64(x) for x in xs]), *trees)
+
+
+class _Batch:
+    """Lockstep of ``size`` members, each running :func:`hbrake.scenarios.run` in its own
+    thread: a member's :func:`segment` call waits until every member still running has
+    asked for its next segment (or finished); the coordinator then solves them all in one
+    :func:`solve_batch` call and hands each its own slice of the solution."""
+
+    def __init__(self, size: int, rtol: float, solver: str):
+        self.size, self.rtol, self.solver = size, rtol, solver
+        self.cond = threading.Condition()
+        self.requests: dict[int, tuple] = {}
+        self.replies: dict[int, tuple] = {}
+        self.finished: set[int] = set()
+
+    def ask(self, member: int, request: tuple):
+        with self.cond:
+            self.requests[member] = request
+            self.cond.notify_all()
+            while member not in self.replies:
+                self.cond.wait()
+            return self.replies.pop(member)
+
+    def finish(self, member: int) -> None:
+        with self.cond:
+            self.finished.add(member)
+            self.cond.notify_all()
+
+    def coordinate(self) -> None:
+        """Solve rounds until every member has finished."""
+        while True:
+            with self.cond:
+                while len(self.requests) + len(self.finished) < self.size:
+                    self.cond.wait()
+                if len(self.finished) == self.size:
+                    return
+                requests, self.requests = self.requests, {}
+            replies = self._solve(requests)
+            with self.cond:
+                self.replies.update(replies)
+                self.cond.notify_all()
+
+    def _solve(self, requests: dict[int, tuple]) -> dict[int, tuple]:
+        # Members that have finished repeat the first request with zero length.
+        drive0, y00, t00, _, cr0 = next(iter(requests.values()))
+        pad = (drive0, y00, t00, t00, cr0)
+        rows = [requests.get(i, pad) for i in range(self.size)]
+        treedef = jax.tree_util.tree_structure(device(drive0))
+        if any(jax.tree_util.tree_structure(device(r[0])) != treedef for r in rows):
+            raise ValueError("run_batch: the members' drives differ in structure; batch them separately")
+        slots = [_slots(r[4]) for r in rows]
+        batch = (
+            _stack([r[0] for r in rows]),
+            np.stack([np.asarray(r[1], np.float64) for r in rows]),
+            np.array([r[2] for r in rows], np.float64),
+            np.array([r[3] for r in rows], np.float64),
+            np.array([[k for _, k, _ in s] for s in slots]),
+            np.array([[lv for _, _, lv in s] for s in slots], np.float64),
+            np.float64(self.rtol),
+            np.stack([r[0].atol for r in rows]),
+        )
+        max_steps = MAX_STEPS
+        while True:
+            sol = solve_batch(*batch, solver=self.solver, max_steps=max_steps)
+            codes = np.asarray(sol.result._value)
+            if not np.any(codes == diffrax.RESULTS.max_steps_reached._value) or max_steps >= MAX_STEPS_LIMIT:
+                break
+            max_steps *= GROWTH
+        ts, ys = np.asarray(sol.ts[:, -1]), np.asarray(sol.ys[:, -1])
+        masks = np.asarray(sol.event_mask).T if sol.event_mask is not None else None
+        steps = np.asarray(sol.stats["num_steps"])
+        replies = {}
+        for i in requests:
+            names = [n for n, _, _ in slots[i]] + ["domain"]
+            fired = None
+            if masks is not None:
+                fired = next((n for n, hit in zip(names, masks[i], strict=True) if hit), None)
+            result = jax.tree_util.tree_map(lambda x, i=i: x[i], sol.result)
+            replies[i] = (
+                float(ts[i]),
+                ys[i],
+                lambda t, i=i: _dense(sol, t, i),
+                fired,
+                int(steps[i]),
+                result,
+            )
+        return replies
+
+
+def run_batch(
+    scenario: str,
+    overrides: list[dict | None],
+    *,
+    rtol: float = 1e-6,
+    solver: str = "kvaerno5",
+    chunk: int = BATCH_CHUNK,
+) -> list:
+    """:func:`hbrake.scenarios.run` on the compiled path for many parameter sets at once.
+
+    Each entry of ``overrides`` is one member (``{"SECTION.KEY": value}`` or ``None``).
+    Every member runs ``run(scenario, overrides, engine="diffrax")`` itself (the same
+    phases loop, output table and metrics); only its segments are solved together: each
+    round of segments is one vmapped :func:`solve_batch` of up to ``chunk`` members, in
+    which every member ends at its own event. Returns, per member, its
+    :class:`~hbrake.scenarios.Result` or the exception that ended it (a
+    :class:`~hbrake.drive.SimulationError`, or a ``ParameterError`` for a bad input).
+    Members must share the drive's structure (the discrete settings, such as the coupling
+    or a separate auxiliary pack): otherwise ``ValueError``.
+    """
+    from hbrake._validate import number
+
+    rtol = number("rtol", rtol, 0.0, 1e-3, low_open=True)
+    out: list = []
+    for start in range(0, len(overrides), chunk):
+        out.extend(_run_chunk(scenario, list(overrides[start : start + chunk]), rtol, solver, chunk))
+    return out
+
+
+def _run_chunk(scenario: str, overrides: list, rtol: float, solver: str, size: int) -> list:
+    from hbrake.scenarios import run
+
+    batch = _Batch(size, rtol, solver)
+    results: list = [None] * size
+    members = overrides + [overrides[-1]] * (size - len(overrides))
+
+    def member(i: int) -> None:
+        _local.batch, _local.member = batch, i
+        try:
+            results[i] = run(scenario, members[i], rtol=rtol, engine="diffrax", solver=solver)
+        except Exception as exc:  # noqa: BLE001 - returned to the caller, per member
+            results[i] = exc
+        finally:
+            batch.finish(i)
+
+    threads = [threading.Thread(target=member, args=(i,), daemon=True) for i in range(size)]
+    for th in threads:
+        th.start()
+    try:
+        batch.coordinate()
+    except BaseException as exc:
+        # Release the waiting members with the error, then re-raise it.
+        with batch.cond:
+            batch.replies.update({i: exc for i in range(size)})
+            batch.cond.notify_all()
+        raise
+    for th in threads:
+        th.join()
+    return results[: len(overrides)]
