@@ -453,3 +453,63 @@ def _run_chunk(scenario: str, overrides: list, rtol: float, solver: str, size: i
     for th in threads:
         th.join()
     return results[: len(overrides)]
+
+
+# --- free acceleration (§2.3.2) on the compiled path -------------------------------------
+
+
+def _free_rates(t, y, args):
+    m, v_qs, v_ds, omega_e, J = args
+    F_qs, F_ds, F_qr, F_dr, w_r = y[0], y[1], y[2], y[3], y[4]
+    F_m = m.mutual(F_qs, F_ds, F_qr, F_dr)
+    i_qs, i_ds, _, _ = m.currents(F_qs, F_ds, F_qr, F_dr, F_m)
+    dF = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r, F_m=F_m)
+    dw = m.speed_derivative(m.torque(F_qs, F_ds, i_qs, i_ds), 0.0, J)
+    return jax.numpy.stack([*dF, dw])
+
+
+@jax.jit(static_argnames=("solver",))
+def _free_acceleration(m, v_qs, v_ds, omega_e, J, level, t_end, rtol, solver="tsit5"):
+    def reached(t, y, args, **kwargs):
+        return y[4] - level
+
+    return diffrax.diffeqsolve(
+        diffrax.ODETerm(_free_rates),
+        SOLVERS[solver](),
+        0.0,
+        t_end,
+        None,
+        jax.numpy.zeros(5),
+        args=(m, v_qs, v_ds, omega_e, J),
+        saveat=diffrax.SaveAt(t1=True),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=rtol),
+        event=diffrax.Event(reached, root_finder=optx.Newton(rtol=ROOT_TOL, atol=ROOT_TOL)),
+        max_steps=MAX_STEPS,
+        throw=False,
+    )
+
+
+def free_acceleration_time(
+    p, v_qs: float, fraction: float, *, t_end: float = 1.0, rtol: float = 1e-6, solver: str = "tsit5"
+) -> tuple[float, int]:
+    """``(t, steps)``: first time the unloaded machine ``p`` (from rest, ``v_qs`` on the q
+    axis in the synchronous frame at ``omega_b``) reaches ``fraction`` of the frame speed.
+
+    The same equations as :func:`hbrake.machine.simulate_fixed_supply` (the
+    :class:`~hbrake.machine.DqModel` methods), compiled, with the crossing located by the
+    solver's event. ``nan`` if it is not reached by ``t_end``.
+    """
+    m = DqModel(p)
+    sol = _free_acceleration(
+        jax.tree_util.tree_map(np.float64, m),
+        np.float64(v_qs),
+        np.float64(0.0),
+        np.float64(m.w_b),
+        np.float64(p.J),
+        np.float64(fraction * m.w_b),
+        np.float64(t_end),
+        np.float64(rtol),
+        solver=solver,
+    )
+    hit = sol.event_mask is not None and bool(np.asarray(sol.event_mask))
+    return (float(sol.ts[-1]) if hit else float("nan")), int(sol.stats["num_steps"])
