@@ -64,9 +64,14 @@ sphinx:
   local_extensions:
     # Drops duplicated inline <script>s (Sphinx 7.4 bug); see the module's docstring.
     jb_fixes: book/_ext
+    # Attribute docstrings are prose, not napoleon's inline "type: text"; see its docstring.
+    api_docs: book/_ext
   extra_extensions:
     # MathJax 3 (3.2.2) served from _static/mathjax instead of the default CDN.
     - sphinx-mathjax-offline
+    # book/api.md: the API reference from the package's numpy-style docstrings.
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   config:
     # pydata-sphinx-theme logs a console error for an empty default mode.
     html_context:
@@ -76,3 +81,43 @@ sphinx:
       - book/_extra
     bibtex_reference_style: author_year
     bibtex_default_style: plain
+    # --- API reference (book/api.md) ---
+    autodoc_default_options:
+      members: true
+      undoc-members: true
+      show-inheritance: true
+      member-order: bysource
+    autodoc_typehints: signature
+    autodoc_class_signature: separated
+    napoleon_google_docstring: false
+    napoleon_numpy_docstring: true
+    napoleon_use_rtype: false
+    # "float, optional", "{'a', 'b'}", "list of str": optional/default in italics, literals
+    # as code, each type name a cross-reference.
+    napoleon_preprocess_types: true
+    # [text](target) links in the pages resolve to pages, labels and equations only: with
+    # the API documented, a Python object of the same name (the module hbrake.assumptions,
+    # the attribute Ledger.errata) would make [errata page](errata) ambiguous. Python
+    # objects are linked with roles, e.g. {func}`hbrake.scenarios.run`.
+    myst_ref_domains: ["std", "math"]
+    # Under -n (nitpicky) every type in a signature or docstring must resolve. hbrake's own
+    # types resolve to the API page. Types of other packages (NumPy, pandas, JAX, SciPy,
+    # Matplotlib, SymPy, diffrax, ...) and of the standard library would need intersphinx,
+    # which downloads their inventories: the build machines have no network, so these
+    # references are not linked (shown as plain names) and not reported, by prefix below.
+    # Anything else unresolved, e.g. a misspelt hbrake name, still fails the strict build.
+    nitpick_ignore_regex:
+      # third-party packages (their import names and usual aliases)
+      - [ "py:.*", "(numpy|np|pandas|pd|jax|jaxlib|jnp|scipy|matplotlib|mpl|plt|sympy|sp|diffrax|optimistix|equinox|lineax|nbformat|IPython)(\\..*)?" ]
+      # the standard library (no inventory without network either)
+      - [ "py:.*", "(collections|pathlib|types|typing|argparse|dataclasses|enum|functools|os|io|json|tomllib|numbers)(\\..*)?" ]
+      # numpydoc's generic type words ("mapping of str to float", "sequence of (x, y)"),
+      # which name no class
+      - [ "py:class", "(mapping|sequence|iterable|callable|array_like|array-like|scalar|matrix|expression|expressions)" ]
+      # TEMPORARY (issue 11): docstring slips in modules that are being edited elsewhere;
+      # remove each line once that docstring is fixed. hbrake/fast.py MAX_STEPS refers to
+      # :data:`GROWTH`, which has no docstring (a "#:" comment would document it);
+      # hbrake/cli.py (module docstring) and hbrake/simulate.py (check_domain) write
+      # :class:`SimulationError` unqualified (~hbrake.drive.SimulationError resolves).
+      - [ "py:data", "GROWTH" ]
+      - [ "py:class", "SimulationError" ]

@@ -24,6 +24,7 @@ parts:
       - file: book/assumptions
       - file: book/reproduction
       - file: book/metrics
+      - file: book/api
   - caption: Back matter
     chapters:
       - file: book/references

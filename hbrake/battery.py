@@ -74,7 +74,7 @@ PACKS_FILE = DATA_DIR / "packs.toml"
 class BatteryDomainError(ParameterError):
     """A battery state (``it`` or the terminal voltage) left the model's domain (§2.4 limits).
 
-    A :class:`ParameterError`, so the command line prints it as one line. ``state`` is
+    A :class:`~hbrake.ParameterError`, so the command line prints it as one line. ``state`` is
     ``"it"`` or ``"V"``, ``value`` its value and ``low``/``high`` the allowed range.
     """
 

@@ -19,7 +19,7 @@ def glue_all(values: Mapping[str, float | int | tuple[float, int]], sig: int = 6
 
     Parameters
     ----------
-    values : mapping of str to float, int or (float, int)
+    values : mapping of str to float, int or tuple
         Glue name to value. ``int`` values (counts, pole numbers) are glued as integers,
         a ``(value, digits)`` pair as a float rounded to ``digits`` significant digits,
         everything else as a float rounded to ``sig`` significant digits.

@@ -38,7 +38,7 @@ class CurrentRegulatorGains:
     def from_pole_placement(cls, L_T: float, f_1: float) -> CurrentRegulatorGains:
         """Eqs 3.22–3.24: ``s_1 = pi f_1 / 5``, ``K_r = 2 L_T s_1``, ``tau_r = 2 / s_1``.
 
-        ``L_T`` and ``f_1`` must be finite positive numbers (:class:`ParameterError` otherwise).
+        ``L_T`` and ``f_1`` must be finite positive numbers (:class:`~hbrake.ParameterError` otherwise).
         """
         L_T = positive("L_T", L_T, "H")
         f_1 = positive("f_1", f_1, "Hz")
@@ -85,7 +85,7 @@ class SpeedController:
         """Critically damped pole placement on ``J dω/dt = T``: K_p = 2 w J, K_i = w² J, K_aw = K_i/K_p.
 
         ``J``, ``bandwidth`` and ``T_max`` must be finite positive numbers, ``P_max`` positive
-        (``inf``: no power limit); :class:`ParameterError` otherwise.
+        (``inf``: no power limit); :class:`~hbrake.ParameterError` otherwise.
         """
         J = positive("J", J, "kg m^2")
         bandwidth = positive("bandwidth", bandwidth, "rad/s")

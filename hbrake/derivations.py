@@ -48,11 +48,12 @@ def residual(printed: Any, derived: Any) -> Any:
 
     Parameters
     ----------
-    printed, derived : sympy expression or matrix
+    printed, derived : sympy.Expr or sympy.Matrix
 
     Returns
     -------
-    sympy expression or matrix
+    sympy.Expr or sympy.Matrix
+        ``printed - derived``, simplified.
     """
     if isinstance(printed, sp.MatrixBase) or isinstance(derived, sp.MatrixBase):
         return sp.simplify(sp.Matrix(printed) - sp.Matrix(derived))
@@ -94,7 +95,8 @@ class Ledger:
 
         Returns
         -------
-        The residual (zero).
+        residual : sympy.Expr or sympy.Matrix
+            The residual (zero).
         """
         r = residual(printed, derived)
         if not is_zero(r):
@@ -109,7 +111,8 @@ class Ledger:
 
         Returns
         -------
-        The residual ``printed - derived`` (non-zero).
+        residual : sympy.Expr or sympy.Matrix
+            The residual ``printed - derived`` (non-zero).
         """
         r = residual(printed, derived)
         if is_zero(r):

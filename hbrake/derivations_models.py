@@ -200,7 +200,7 @@ def state_equations() -> tuple[list, list]:
 
     Returns
     -------
-    derived, printed : list of sympy expressions
+    derived, printed : list of sympy.Expr
         dF_qs/dt, dF_ds/dt, dF_qr/dt, dF_dr/dt.
     """
     cur = currents()

@@ -307,7 +307,7 @@ class DqModel:
         return self.k_T * (F_qm * i_dr - F_dm * i_qr)
 
     def copper_loss(self, i_qs, i_ds, i_qr, i_dr):
-        """Stator + rotor copper loss 3/2 (R_s |i_s|² + R_r |i_r|²) (W)."""
+        """Stator + rotor copper loss 3/2 (R_s ``|i_s|²`` + R_r ``|i_r|²``) (W)."""
         return 1.5 * (self.R_s * (i_qs * i_qs + i_ds * i_ds) + self.R_r * (i_qr * i_qr + i_dr * i_dr))
 
     def magnetic_energy(self, F_qs, F_ds, F_qr, F_dr):
@@ -339,7 +339,7 @@ class DqModel:
         """Flux linkages (F_qs, F_ds, F_qr, F_dr) at steady state for constant inputs.
 
         The inputs must be finite numbers; a singular system or a non-finite solution raises
-        :class:`ParameterError`.
+        :class:`~hbrake.ParameterError`.
         """
         v_qs, v_ds = number("v_qs", v_qs, unit="V"), number("v_ds", v_ds, unit="V")
         omega_e = number("omega_e", omega_e, unit="rad/s")
@@ -371,7 +371,7 @@ def _circuit_inputs(p, V1, s):
 def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
     """Eq. 2.20: approximate-circuit torque (N·m) for phase rms voltage ``V1`` at rated frequency.
 
-    ``V1 ≥ 0`` and ``s ≠ 0`` finite; a result that overflows raises :class:`ParameterError`.
+    ``V1 ≥ 0`` and ``s ≠ 0`` finite; a result that overflows raises :class:`~hbrake.ParameterError`.
     """
     V1, s = _circuit_inputs(p, V1, s)
     w_s = p.omega_sync_mech

@@ -375,7 +375,7 @@ def annotate_thesis(ax, value, kind: str, text: str, at=None, pos=(0.99, "above"
         The label written next to the mark.
     at : float, optional
         x of a point.
-    pos : (float, str), optional
+    pos : tuple of float and str, optional
         Axes-fraction x of a level's label and ``"above"`` or ``"below"`` the mark.
 
     Returns
@@ -591,8 +591,8 @@ def plot_runs(
         Line width of the runs.
     thesis_legend : bool, optional
         Add the thesis-value entry to the legend.
-    extra : sequence of (x, y, dict), optional
-        Further curves, drawn after the runs with the given line keywords.
+    extra : sequence of tuple, optional
+        Further curves as ``(x, y, line_keywords)`` triples, drawn after the runs.
 
     Returns
     -------
@@ -641,7 +641,7 @@ def plot_soc(
         ``thesis_values()``.
     figure : str
         The thesis figure (``"3.6"``, ``"3.19"``).
-    ids : (str, str, str)
+    ids : tuple of str
         Row ids of the SOC at the start, at the end and of the change.
     t_brake : float
         Brake time: the start row is drawn as a point there.

@@ -485,6 +485,7 @@ def attribution_values(
     return {k: float(v) for k, v in out.items()}
 
 
+#: The kinds of cause a deviation from the thesis is attributed to.
 CAUSE_KINDS = ("coupling", "assumption", "thesis inconsistency", "unknown")
 
 

@@ -37,8 +37,8 @@ class HybridStudy:
     ----------
     values : dict
         Glue name to value (floats rounded by :func:`hbrake.book_values.glue_all`).
-    checks : list of (str, bool)
-        Each model check and whether it holds.
+    checks : list of tuple
+        Each model check and whether it holds, as ``(name, holds)`` pairs.
     """
 
     def __init__(self):

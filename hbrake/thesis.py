@@ -65,8 +65,10 @@ COLUMNS = (
 REQUIRED = ("id", "figure", "section", "scenario", "quantity", "value", "unit", "reading", "quote")
 """Columns that must not be empty in any row."""
 
+#: The scenarios the thesis values are stated for (``scenario`` column).
 SCENARIOS = ("free_acceleration", "plug", "regen", "hybrid")
 
+#: The kinds of reading of a thesis value (``reading`` column).
 READINGS = (
     "peak",
     "final",
@@ -94,6 +96,7 @@ METRICS = SCENARIO_METRICS + FREE_ACCELERATION_METRICS
 # widens this where the printed precision is coarser (half a unit of the last printed
 # digit over the value; for a change, the ±0.01 point of two values printed to 0.01 %).
 # `lower_bound` rows are reproduced when ours exceeds the bound, so have no band.
+#: Relative tolerance of the comparison for each kind of reading.
 TOLERANCE = {
     "peak": 0.05,
     "level": 0.05,
@@ -109,6 +112,7 @@ TOLERANCE = {
 # Where the thesis value is 0 a ratio is undefined: ours is reproduced within this
 # absolute band (per unit). 0.1 N m is under 1 % of the 3-hp machine's base torque
 # (11.9 N m, Table III); the others are well below the resolution of the thesis's plots.
+#: Absolute tolerance, by unit, for thesis values of zero.
 ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01, "%": 0.005, "-": 0.005}
 
 # "Qualitative": the claim's sign/direction holds but not within tolerance, defined as
@@ -123,7 +127,7 @@ _EXPR = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:([-+])\s*([A-Za-z_]\w*)\s*)?$")
 def parse_metric(expr: str) -> tuple[str, ...]:
     """Split a metric expression into ``(name,)`` or ``(name_a, op, name_b)``.
 
-    Raise :class:`ParameterError` for any other form or an unknown name.
+    Raise :class:`~hbrake.ParameterError` for any other form or an unknown name.
     """
     m = _EXPR.match(expr)
     if not m:
@@ -154,7 +158,7 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
     """Load and validate ``data/thesis_values.csv`` (or ``path``).
 
     ``value`` and ``tolerance`` are floats (``tolerance`` NaN when empty); all other
-    columns are strings. A malformed file raises :class:`ParameterError` naming the
+    columns are strings. A malformed file raises :class:`~hbrake.ParameterError` naming the
     file, the row ``id`` and the column.
     """
     path = Path(path) if path is not None else THESIS_VALUES_CSV
