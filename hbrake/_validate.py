@@ -18,12 +18,30 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import importlib.resources
 import math
 import numbers
 import tomllib
 from pathlib import Path
 
-DATA_DIR = Path(__file__).resolve().parent.parent / "data"
+
+def _data_dir() -> Path:
+    """The data files: ``hbrake/data`` inside an installed package, else the checkout's ``data/``.
+
+    The wheel ships the repository's top-level ``data/`` as ``hbrake/data`` (``package-dir``
+    in ``pyproject.toml``), found with :mod:`importlib.resources`. A checkout (an editable
+    install, or ``hbrake`` on ``sys.path``) has no ``hbrake/data``; there the files are read
+    from ``data/`` beside the package. Only one of the two exists for a given copy of the
+    package, so there is one source of truth either way.
+    """
+    shipped = importlib.resources.files("hbrake").joinpath("data")
+    if isinstance(shipped, Path) and shipped.is_dir():
+        return shipped.resolve()
+    return Path(__file__).resolve().parent.parent / "data"
+
+
+DATA_DIR = _data_dir()
+"""Folder of the data files (:func:`_data_dir`)."""
 
 MAX_SAMPLES = 1_000_000
 """Largest number of points a helper builds (bounded memory)."""

@@ -1,4 +1,8 @@
-"""Command line: ``hbrake run|params|compare`` (also ``python -m hbrake``).
+"""Command line: ``hbrake run|params|compare|plot`` (also ``python -m hbrake``).
+
+``hbrake --help`` describes each scenario with an example; ``hbrake --version`` prints the
+version (the installed package's metadata, or ``pyproject.toml`` in a checkout that is not
+installed).
 
 Exit status and messages (never a traceback):
 
@@ -24,6 +28,16 @@ Output:
   such as ``/dev/null``, a FIFO) is written directly.
 * ``--csv -`` writes the CSV to standard output; it cannot be combined with ``--json``
   (the two would mix on standard output): refused with status 2.
+* ``compare --csv PATH`` follows the same rules; ``plot SCENARIO --out FILE`` too (checked
+  before simulating, written to a temporary file and renamed), except that the figure
+  cannot go to standard output and the file name must end in a format matplotlib writes
+  (``.svg``, ``.png``, ``.pdf``, ...).
+* ``run --json`` prints one JSON object (:func:`run_document`): the hbrake version, the
+  scenario, the resolved inputs and their units, the ``--set`` overrides, the metrics and,
+  from :data:`hbrake.metrics.REGISTRY`, each metric's unit and meaning. ``compare --json``
+  prints the comparison table as rows (:func:`compare_document`).
+* A missing value (NaN, or an infinity) is ``null`` in JSON and also printed ``null`` in the
+  text output of ``run`` and ``compare``; in CSV it is an empty cell.
 * A write error (a full disk, ``> /dev/full``) is one line and status 2.
 * A closed pipe (``hbrake run plug --csv - | head -1``) ends quietly with status 141
   (128 + SIGPIPE, what the shell reports for any program stopped by a closed pipe): the
@@ -34,18 +48,123 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.metadata
+import json
+import math
 import os
 import sys
 import tempfile
+import textwrap
+import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
+from typing import IO, Any
 
 from hbrake._validate import DataFileError, ParameterError
 from hbrake.drive import SimulationError
 from hbrake.scenarios import SCENARIOS, entries, resolve, run
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_PIPE, EXIT_INTERRUPT = 0, 1, 2, 141, 130
+
+SCENARIO_HELP = {
+    "plug": (
+        "plug braking of the 3-hp auxiliary motor alone: at the brake command its supply's phase "
+        "sequence is reversed (the RMF turns backwards) until the rotor stands still, where the "
+        "supply is cut (thesis §3.2, Figs 3.2-3.6)",
+        "hbrake run plug --set plug.R_ext=4",
+    ),
+    "regen": (
+        "regenerative braking of the 50-hp main motor under field-oriented control: the vehicle is "
+        "accelerated, then braked, returning energy to the pack (thesis §3.3, Figs 3.13-3.19)",
+        "hbrake run regen --json",
+    ),
+    "hybrid": (
+        "hybrid braking, both motors on one shaft: the main motor regenerates while the auxiliary "
+        "motor plugs (thesis §4, Figs 4.2-4.7)",
+        "hbrake plot hybrid --quantity torque --out hybrid_torque.svg",
+    ),
+}
+"""Per scenario: what it simulates, and an example command."""
+
+
+@dataclass(frozen=True)
+class _Plot:
+    """One quantity of ``hbrake plot``: per scenario, the frame column, the thesis figure it
+    matches (``""``: none) and the y label; and the unit of that figure's thesis rows."""
+
+    column: dict[str, str]
+    figure: dict[str, str]
+    unit: str
+    ylabel: dict[str, str]
+
+
+def _each(value: str) -> dict[str, str]:
+    return dict.fromkeys(SCENARIOS, value)
+
+
+PLOTS = {
+    "speed": _Plot(
+        {"plug": "omega_r_elec_rad_s", "regen": "omega_m_rad_s", "hybrid": "omega_m_rad_s"},
+        {"plug": "3.2", "regen": "3.13", "hybrid": "4.2"},
+        "rad/s",
+        {
+            "plug": "rotor speed $\\omega_r$ (rad/s)",
+            "regen": "shaft speed $\\omega_m$ (rad/s)",
+            "hybrid": "shaft speed $\\omega_m$ (rad/s)",
+        },
+    ),
+    "torque": _Plot(
+        {"plug": "T_e_aux_Nm", "regen": "T_e_main_Nm", "hybrid": "T_e_total_Nm"},
+        {"plug": "3.3", "regen": "3.15", "hybrid": "4.3"},
+        "N m",
+        _each("torque $T_e$ (N·m)"),
+    ),
+    "voltage": _Plot(
+        _each("v_batt_V"),
+        {"plug": "3.4", "regen": "3.16", "hybrid": "4.4"},
+        "V",
+        _each("battery voltage $V_\\mathrm{batt}$ (V)"),
+    ),
+    "current": _Plot(
+        _each("i_batt_A"),
+        {"plug": "3.5", "regen": "3.17", "hybrid": "4.5"},
+        "A",
+        _each("battery current $i$, + discharge (A)"),
+    ),
+    "power": _Plot(
+        _each("p_batt_W"),
+        {"plug": "", "regen": "3.18", "hybrid": "4.6"},
+        "W",
+        _each("battery power $V_\\mathrm{batt}\\,i$, + discharge (W)"),
+    ),
+    "soc": _Plot(
+        _each("soc_pct"),
+        {"plug": "3.6", "regen": "3.19", "hybrid": "4.7"},
+        "%",
+        _each("SOC (%)"),
+    ),
+}
+"""What ``hbrake plot SCENARIO --quantity Q`` draws: the run's column against time, with the
+values the thesis states about the matching figure as labelled markers."""
+
+SERIES_OF = {"plug": "P", "regen": "R", "hybrid": "H"}
+"""The scenario's line style in :data:`hbrake.plotting.SERIES`."""
+
+
+def version() -> str:
+    """hbrake's version: the installed distribution's metadata, else (a checkout that is not
+    installed) ``project.version`` of the ``pyproject.toml`` beside the package."""
+    try:
+        return importlib.metadata.version("hbrake")
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
+    with contextlib.suppress(OSError, tomllib.TOMLDecodeError, KeyError, TypeError):
+        project = tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"]
+        if project["name"] == "hbrake":
+            return str(project["version"])
+    return "unknown"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -78,6 +197,33 @@ def _print(text: str) -> None:
     _stdout(lambda: print(text))
 
 
+def _finite(value: Any) -> Any:
+    """``value`` for JSON: NaN and infinities become ``None`` (``null``), NumPy scalars plain."""
+    if isinstance(value, dict):
+        return {str(k): _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):  # a NumPy scalar
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _dumps(document: dict) -> str:
+    return json.dumps(_finite(document), allow_nan=False)
+
+
+def _text(value: Any) -> str:
+    """A value in text output: a missing value (NaN, an infinity, None) prints ``null``, as in JSON."""
+    value = _finite(value)
+    if value is None:
+        return "null"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
 def _overrides(scenario: str, pairs: list[str]) -> dict:
     """``{SECTION.KEY: text}``; every pair is checked, also one that a later pair overrides."""
     out = {}
@@ -96,21 +242,32 @@ def _overrides(scenario: str, pairs: list[str]) -> dict:
     return out
 
 
-@dataclass
-class _CsvTarget:
-    """Where ``--csv`` goes: standard output, a special file, or a temporary file to rename."""
+def _fdopen(fd: int, binary: bool) -> IO[Any]:
+    return os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
 
+
+@dataclass
+class _Output:
+    """Where an output file goes: standard output, a special file, or a temporary file to rename.
+
+    ``option`` names the command-line option in messages (``--csv``, ``--out``).
+    """
+
+    option: str
     path: Path | None = None
     tmp: Path | None = None
-    fh: TextIO | None = None
+    fh: IO[Any] | None = None
 
     @classmethod
-    def open(cls, text: str) -> _CsvTarget:
-        opt = f"--csv {text!r}"
-        if text == "-":
-            return cls()
+    def open(cls, option: str, text: str, *, binary: bool = False, stdout_ok: bool = True) -> _Output:
+        opt = f"{option} {text!r}"
+        if text == "-" and stdout_ok:
+            return cls(option)
         if not text.strip():
-            raise OutputError(f"{opt}: empty path (give a file name, or '-' for standard output)")
+            hint = ", or '-' for standard output" if stdout_ok else ""
+            raise OutputError(f"{opt}: empty path (give a file name{hint})")
+        if text == "-":
+            raise OutputError(f"{opt}: cannot write to standard output (give a file name)")
         path = Path(text)
         if path.is_dir():
             raise OutputError(f"{opt}: is a directory (give a file name)")
@@ -121,27 +278,27 @@ class _CsvTarget:
             try:  # non-blocking open: a FIFO without a reader fails at once instead of hanging
                 fd = os.open(path, os.O_WRONLY | getattr(os, "O_NONBLOCK", 0))
                 os.set_blocking(fd, True)
-                fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
+                fh = _fdopen(fd, binary)
             except OSError as exc:
                 raise OutputError(f"{opt}: cannot open for writing: {exc.strerror or exc}") from None
-            return cls(path=path, fh=fh)
+            return cls(option, path=path, fh=fh)
         if path.exists() and not os.access(path, os.W_OK):
             raise OutputError(f"{opt}: no permission to overwrite the file")
         try:
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=folder)
         except OSError as exc:
             raise OutputError(f"{opt}: cannot write in folder '{folder}': {exc.strerror or exc}") from None
-        return cls(path=path, tmp=Path(tmp), fh=os.fdopen(fd, "w", encoding="utf-8", newline=""))
+        return cls(option, path=path, tmp=Path(tmp), fh=_fdopen(fd, binary))
 
-    def write(self, frame) -> None:
-        """Write ``frame`` and, for a regular file, rename the complete file onto the path."""
+    def write(self, fill: Callable[[IO[Any]], None]) -> None:
+        """``fill(fh)`` writes the content; for a regular file, rename the complete file onto the path."""
         if self.path is None or self.fh is None:
-            _stdout(lambda: frame.to_csv(sys.stdout, index=False, float_format="%.9g"))
+            _stdout(lambda: fill(sys.stdout))
             return
-        opt = f"--csv '{self.path}'"
+        opt = f"{self.option} '{self.path}'"
         fh = self.fh
         try:
-            frame.to_csv(fh, index=False, float_format="%.9g")
+            fill(fh)
             fh.flush()
             if self.tmp is not None:
                 os.fsync(fh.fileno())
@@ -161,6 +318,10 @@ class _CsvTarget:
         finally:
             self.discard()
 
+    def write_frame(self, frame) -> None:
+        """A DataFrame as CSV (a missing value is an empty cell)."""
+        self.write(lambda fh: frame.to_csv(fh, index=False, float_format="%.9g"))
+
     def discard(self) -> None:
         """Close and remove the temporary file, if any (a failed or abandoned run)."""
         if self.fh is not None and not self.fh.closed:
@@ -172,82 +333,296 @@ class _CsvTarget:
             self.tmp = None
 
 
-def _cmd_run(args) -> int:
+def _no_csv_with_json(args) -> None:
     if args.csv == "-" and args.json:
         raise ParameterError(
             "--csv - and --json both write to standard output: give --csv a file name, or drop --json"
         )
+
+
+def run_document(res, overrides: dict | None = None) -> dict:
+    """The JSON object of ``hbrake run --json``.
+
+    Keys: ``hbrake`` (the version), ``scenario``, ``inputs`` (every resolved input,
+    ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the ``--set`` values as
+    parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
+    :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
+    convention or ``""``).
+    """
+    from hbrake.metrics import BY_NAME
+
+    ent = entries(res.scenario)
+    units = {}
+    for name in res.metrics:
+        m = BY_NAME.get(name)
+        units[name] = {"unit": m.unit, "meaning": m.meaning, "sign": m.sign} if m else None
+    return {
+        "hbrake": version(),
+        "scenario": res.scenario,
+        "inputs": dict(res.parameters),
+        "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
+        "overrides": {k: res.parameters[k] for k in overrides or {}},
+        "metrics": dict(res.metrics),
+        "units": units,
+    }
+
+
+def _cmd_run(args) -> int:
+    _no_csv_with_json(args)
     overrides = _overrides(args.scenario, args.set)
-    target = _CsvTarget.open(args.csv) if args.csv is not None else None
+    target = _Output.open("--csv", args.csv) if args.csv is not None else None
     try:
         res = run(args.scenario, overrides)
         if target is not None:
-            target.write(res.frame)
+            target.write_frame(res.frame)
     finally:
         if target is not None:
             target.discard()
     if args.json:
-        _print(res.to_json())
+        _print(_dumps(run_document(res, overrides)))
     elif args.csv != "-":
-        _print(
-            "\n".join(
-                f"{k:32s} {v:.6g}" if isinstance(v, float) else f"{k:32s} {v}" for k, v in res.metrics.items()
-            )
-        )
+        _print("\n".join(f"{k:32s} {_text(v)}" for k, v in res.metrics.items()))
     return EXIT_OK
 
 
 def _cmd_params(args) -> int:
-    _print(
-        "\n".join(
+    lines = []
+    for name, e in entries(args.scenario).items():
+        lines.append(
             f"{name:28s} {e.value!s:>10} {e.unit:10s} {e.kind:10s} allowed {e.allowed:24s} {e.source}"
-            for name, e in entries(args.scenario).items()
         )
-    )
+        lines.append(f"{'':4s}reason: {_one_line(e.reason)}")
+    _print("\n".join(lines))
     return EXIT_OK
 
 
-def _cmd_compare(args) -> int:
+COMPARE_COLUMNS = ["id", "figure", "thesis", "ours", "unit", "ratio", "verdict"]
+
+
+def _compare_table():
     from hbrake.thesis import compare, free_acceleration_metrics
 
     metrics = {s: run(s).metrics for s in SCENARIOS}
     metrics["free_acceleration"] = free_acceleration_metrics()
-    table = compare(metrics)[["id", "figure", "thesis", "ours", "unit", "ratio", "verdict"]]
-    counts = table.verdict.value_counts()
-    _print(
-        table.to_string(index=False, float_format=lambda x: f"{x:.4g}")
-        + "\n"
-        + ", ".join(f"{n} {v}" for v, n in counts.items())
-    )
+    return compare(metrics)[COMPARE_COLUMNS]
+
+
+def compare_document(table) -> dict:
+    """The JSON object of ``hbrake compare --json``: ``hbrake`` (the version), ``columns``,
+    ``rows`` (one object per thesis value, NaN as ``null``) and ``verdicts`` (counts)."""
+    return {
+        "hbrake": version(),
+        "columns": list(table.columns),
+        "rows": table.to_dict(orient="records"),
+        "verdicts": {str(v): int(n) for v, n in table.verdict.value_counts().items()},
+    }
+
+
+def _cmd_compare(args) -> int:
+    _no_csv_with_json(args)
+    target = _Output.open("--csv", args.csv) if args.csv is not None else None
+    try:
+        table = _compare_table()
+        if target is not None:
+            target.write_frame(table)
+    finally:
+        if target is not None:
+            target.discard()
+    if args.json:
+        _print(_dumps(compare_document(table)))
+    elif args.csv != "-":
+        counts = table.verdict.value_counts()
+        _print(
+            table.to_string(index=False, float_format=lambda x: f"{x:.4g}", na_rep="null")
+            + "\n"
+            + ", ".join(f"{n} {v}" for v, n in counts.items())
+        )
     return EXIT_OK
 
 
-def parser() -> argparse.ArgumentParser:
-    """The argument parser."""
-    p = _Parser(
-        prog="hbrake",
-        description="Plug, regenerative and hybrid braking of an EV (Mahapatra 2015), replicated.",
+def _figure_format(text: str) -> str:
+    """The format of ``--out``'s file name (its suffix), checked against what matplotlib writes."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    supported = FigureCanvasAgg.get_supported_filetypes()
+    if text.strip() in ("", "-"):
+        return ""  # refused by _Output.open, with its message
+    fmt = Path(text).suffix.lstrip(".").lower()
+    if fmt not in supported:
+        given = f"'.{fmt}'" if fmt else "no suffix"
+        raise OutputError(
+            f"--out {text!r}: {given} is not a figure format (end the name in one of: "
+            f"{', '.join('.' + k for k in sorted(supported))})"
+        )
+    return fmt
+
+
+def draw(res, quantity: str):
+    """The standard figure of ``quantity`` for the run ``res``: the run's curve, with the values
+    the thesis states about the matching figure (:data:`PLOTS`) as labelled markers."""
+    from hbrake import plotting
+    from hbrake.thesis import thesis_values
+
+    spec, s = PLOTS[quantity], res.scenario
+    tv = thesis_values()
+    figure = spec.figure[s]
+    where = f"thesis Fig. {figure}" if figure else "no thesis figure"
+    fig, ax, drawn = plotting.plot_runs(
+        {s: res},
+        [plotting.SERIES[SERIES_OF[s]]],
+        tv[tv.scenario == s],  # not the rows of other runs shown in the same thesis figure
+        spec.column[s],
+        figure,
+        spec.unit,
+        f"hbrake {s}: {quantity} ({where})",
+        spec.ylabel[s],
+        zero=quantity in ("current", "power", "torque"),
+        thesis_legend=bool(figure),
+        legend={"fontsize": 8},
     )
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    r = sub.add_parser("run", help="run one scenario")
-    r.add_argument("scenario", choices=SCENARIOS)
-    r.add_argument(
+    return fig
+
+
+def _cmd_plot(args) -> int:
+    fmt = _figure_format(args.out)
+    overrides = _overrides(args.scenario, args.set)
+    target = _Output.open("--out", args.out, binary=True, stdout_ok=False)
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")  # files only, never a window
+        res = run(args.scenario, overrides)
+        fig = draw(res, args.quantity)
+        try:
+            target.write(lambda fh: fig.savefig(fh, format=fmt))
+        finally:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+    finally:
+        target.discard()
+    return EXIT_OK
+
+
+def _scenarios_text() -> str:
+    """Each scenario, what it simulates (wrapped) and an example command, for the help texts."""
+    lines = ["scenarios:"]
+    for name, (what, example) in SCENARIO_HELP.items():
+        lines.append(textwrap.fill(what, 88, initial_indent=f"  {name:7s} ", subsequent_indent=" " * 10))
+        lines.append(f"{'':10s}e.g. {example}")
+    return "\n".join(lines)
+
+
+def _epilog() -> str:
+    lines = [_scenarios_text()]
+    lines += [
+        "",
+        "examples:",
+        "  hbrake run plug                      # the metrics, one per line",
+        "  hbrake run regen --json              # version, inputs, metrics and units as JSON",
+        "  hbrake run hybrid --set hybrid.aux_supply=pack --csv hybrid.csv",
+        "  hbrake params regen                  # every input --set can change, and why",
+        "  hbrake compare --csv compare.csv     # every thesis value vs ours",
+        "  hbrake plot plug --quantity torque --out plug_torque.png",
+        "",
+        "exit status: 0 a result, 1 the simulation failed (or an internal error), 2 bad input",
+    ]
+    return "\n".join(lines)
+
+
+def _scenario_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "scenario",
+        choices=SCENARIOS,
+        metavar="SCENARIO",
+        help="one of: " + "; ".join(f"{k} ({v[0].split(':')[0]})" for k, v in SCENARIO_HELP.items()),
+    )
+
+
+def _set_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="SECTION.KEY=VALUE",
-        help="override an input (see `hbrake params SCENARIO`)",
+        help="override an input (see `hbrake params SCENARIO`); may be repeated",
     )
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser."""
+    raw = argparse.RawDescriptionHelpFormatter
+    p = _Parser(
+        prog="hbrake",
+        description="Plug, regenerative and hybrid braking of an EV (Mahapatra 2015), replicated.",
+        epilog=_epilog(),
+        formatter_class=raw,
+    )
+    p.add_argument("--version", action="version", version=f"hbrake {version()}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+    scen = _scenarios_text()
+    r = sub.add_parser(
+        "run",
+        help="run one scenario and print its metrics",
+        description="Run one scenario and print its metrics (or write its time series).",
+        epilog=scen,
+        formatter_class=raw,
+    )
+    _scenario_arg(r)
+    _set_arg(r)
     r.add_argument(
         "--csv", metavar="PATH", help="write the time series as CSV ('-' = stdout, not with --json)"
     )
-    r.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    r.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object: version, scenario, resolved inputs, metrics and their units",
+    )
     r.set_defaults(func=_cmd_run)
-    q = sub.add_parser("params", help="list the inputs --set can override")
-    q.add_argument("scenario", choices=SCENARIOS)
+    q = sub.add_parser(
+        "params",
+        help="list the inputs --set can override, with their reasons",
+        description="List every input of a scenario: value, unit, kind, allowed range, source and reason.",
+        epilog=scen + "\n\nexample: hbrake params hybrid",
+        formatter_class=raw,
+    )
+    _scenario_arg(q)
     q.set_defaults(func=_cmd_params)
-    c = sub.add_parser("compare", help="run every scenario and print thesis vs ours")
+    c = sub.add_parser(
+        "compare",
+        help="run every scenario and print thesis vs ours",
+        description="Run every scenario and compare each value the thesis states with ours.",
+        epilog="examples:\n  hbrake compare\n  hbrake compare --json\n  hbrake compare --csv compare.csv",
+        formatter_class=raw,
+    )
+    c.add_argument("--csv", metavar="PATH", help="write the table as CSV ('-' = stdout, not with --json)")
+    c.add_argument("--json", action="store_true", help="print the table as one JSON object (rows, verdicts)")
     c.set_defaults(func=_cmd_compare)
+    g = sub.add_parser(
+        "plot",
+        help="draw a scenario's standard figure into a file",
+        description=(
+            "Run one scenario and draw one quantity against time, with the values the thesis states "
+            "about the matching figure as labelled markers. The format follows the file name's suffix."
+        ),
+        epilog=scen
+        + "\n\nquantities (thesis figure for plug / regen / hybrid):\n"
+        + "\n".join(
+            f"  {k:8s} Fig. {' / '.join(v.figure[s] or '-' for s in SCENARIOS)}" for k, v in PLOTS.items()
+        )
+        + "\n\nexample: hbrake plot regen --quantity soc --out regen_soc.svg",
+        formatter_class=raw,
+    )
+    _scenario_arg(g)
+    _set_arg(g)
+    g.add_argument("--out", required=True, metavar="FILE", help="the figure file (.svg, .png, .pdf, ...)")
+    g.add_argument(
+        "--quantity",
+        choices=tuple(PLOTS),
+        default="speed",
+        help="what to draw against time (default: speed, the first figure of each scenario)",
+    )
+    g.set_defaults(func=_cmd_plot)
     return p
 
 

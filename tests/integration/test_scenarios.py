@@ -203,7 +203,7 @@ def test_cli_json_and_csv(tmp_path):
         text=True,
         check=True,
     )
-    m = json.loads(out.stdout)
+    m = json.loads(out.stdout)["metrics"]  # the CLI object: metrics under "metrics"
     assert set(JSON_KEYS) <= set(m)
     header = (tmp_path / "plug.csv").read_text().splitlines()[0]
     assert header.startswith("time_s,omega_r_elec_rad_s")
