@@ -85,11 +85,16 @@ test: $(VENV)/.installed system-deps
 	$(PY) -m pytest -m browser -p no:cacheprovider tests/integration/test_book_browser.py
 
 # Re-execute every notebook in place (after a model change), then drop the per-cell
-# execution timestamps so that the stored notebooks stay deterministic.
+# execution timestamps and merge split stream outputs so that the stored notebooks stay
+# deterministic, and record in each notebook's metadata the hbrake version, git commit
+# (-dirty if tracked files differ from it) and requirements.lock hash that executed it.
+# The record is taken before executing: the execution itself rewrites the notebooks.
 notebooks: $(VENV)/.installed
-	@for nb in $(NOTEBOOKS); do echo "executing $$nb"; \
-	  (cd $$(dirname $$nb) && ../$(VENV)/bin/jupyter-execute --inplace $$(basename $$nb)) || exit 1; done
-	$(PY) book/_ext/strip_execution_metadata.py $(NOTEBOOKS)
+	@prov=$$(mktemp); trap 'rm -f "$$prov"' EXIT; \
+	$(PY) book/_ext/provenance.py snapshot > "$$prov"; \
+	for nb in $(NOTEBOOKS); do echo "executing $$nb"; \
+	  (cd $$(dirname $$nb) && ../$(VENV)/bin/jupyter-execute --inplace $$(basename $$nb)) || exit 1; done; \
+	$(PY) book/_ext/strip_execution_metadata.py --provenance "$$prov" $(NOTEBOOKS)
 
 benchmark: $(VENV)/.installed
 	@if [ -f benchmarks/run.py ]; then $(PY) benchmarks/run.py; \

@@ -66,6 +66,9 @@ sphinx:
     jb_fixes: book/_ext
     # Attribute docstrings are prose, not napoleon's inline "type: text"; see its docstring.
     api_docs: book/_ext
+    # A line at the end of every page: the hbrake version, git commit and lock-file hash
+    # that executed the page's stored outputs (recorded by `make notebooks`).
+    provenance: book/_ext
   extra_extensions:
     # MathJax 3 (3.2.2) served from _static/mathjax instead of the default CDN.
     - sphinx-mathjax-offline
