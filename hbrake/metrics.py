@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from hbrake.vehicle import thesis_table_i, vehicle_speed
+from hbrake.vehicle import vehicle_speed
 
 BATTERY_SIGN = "battery current and power: + discharge, − charge"
 
@@ -47,8 +47,10 @@ class RunView:
     """:func:`hbrake.scenarios.ledger` from t = 0 to the stop."""
     ledger_braking: dict
     """The same from the brake to the stop."""
-    n_before: int
-    """Rows of ``frame`` sampled before the brake command (the phases before it)."""
+    sampled_before: pd.DataFrame
+    """Samples of the phases before the brake command, up to its left limit."""
+    extreme: Callable[[str, str, pd.DataFrame], float]
+    """``extreme(column, "min"|"max", rows)``: a peak located on the solution, not the grid."""
 
     @cached_property
     def braking(self) -> pd.DataFrame:
@@ -60,7 +62,7 @@ class RunView:
     def before(self) -> pd.DataFrame:
         """Samples before the brake: those strictly before it, else (a brake at the very
         start) its left limit."""
-        pre = self.frame.iloc[: self.n_before]
+        pre = self.sampled_before
         strictly = pre[pre.time_s < self.t_brake]
         return strictly if len(strictly) else pre
 
@@ -100,6 +102,11 @@ class Metric:
     """``braking`` or ``free_acceleration``."""
     kind: str = "result"
     """``result``, or ``numerics`` (round-off or solver statistics, not compared)."""
+    applies: Callable[[RunView], bool] | None = None
+    """Whether the metric applies to a run (None: always); where not, its value is NaN
+    (``null`` in JSON) and :attr:`absent` says why."""
+    absent: str = ""
+    """Why the metric is missing where it does not apply."""
 
 
 def _soc(v: RunView, y) -> float:
@@ -119,11 +126,11 @@ def _e_batt(v: RunView, y) -> float:
 
 
 def _peak_discharge(v: RunView) -> float:
-    return float(max(v.braking.i_batt_A.max(), 0.0))
+    return max(v.extreme("i_batt_A", "max", v.braking), 0.0)
 
 
 def _min_or_nan(v: RunView, part: str, column: str) -> float:
-    return float(v.braking[column].min()) if getattr(v.drive, part) is not None else math.nan
+    return v.extreme(column, "min", v.braking) if getattr(v.drive, part) is not None else math.nan
 
 
 TORQUE = "motor convention: + motoring, − braking"
@@ -139,22 +146,20 @@ REGISTRY: tuple[Metric, ...] = (
         "time from the brake command to the stop",
         fn=lambda v: v.t_stop - v.t_brake,
     ),
-    # Shaft angle turned while braking, through the drive line (Table I for the plug
-    # scenario, which has no vehicle: the distance the vehicle would cover).
     Metric(
         "stopping_distance_m",
         "m",
-        "distance covered while braking (Table I drive line)",
-        fn=lambda v: vehicle_speed(
-            getattr(v.drive.shaft, "vehicle", None) or thesis_table_i(), v.change("shaft.theta_m")
-        ),
+        "distance the vehicle covers while braking (shaft angle through the drive line)",
+        fn=lambda v: vehicle_speed(v.drive.vehicle, v.change("shaft.theta_m")),
+        applies=lambda v: v.drive.vehicle is not None,
+        absent="the plug scenario has no vehicle (a constant load on the shaft)",
     ),
     Metric(
         "torque_peak_braking_nm",
         "N m",
         "most negative total torque while braking",
         TORQUE,
-        fn=lambda v: float(v.braking.T_e_total_Nm.min()),
+        fn=lambda v: v.extreme("T_e_total_Nm", "min", v.braking),
     ),
     Metric(
         "torque_peak_braking_main_nm",
@@ -175,7 +180,7 @@ REGISTRY: tuple[Metric, ...] = (
         "A",
         "largest charging current while braking (≤ 0)",
         BATTERY_SIGN,
-        fn=lambda v: float(min(v.braking.i_batt_A.min(), 0.0)),
+        fn=lambda v: min(v.extreme("i_batt_A", "min", v.braking), 0.0),
     ),
     Metric(
         "i_batt_peak_discharge_a",
@@ -195,25 +200,31 @@ REGISTRY: tuple[Metric, ...] = (
         "W",
         "largest charging power while braking (≤ 0)",
         BATTERY_SIGN,
-        fn=lambda v: float(min(v.braking.p_batt_W.min(), 0.0)),
+        fn=lambda v: min(v.extreme("p_batt_W", "min", v.braking), 0.0),
     ),
     Metric(
-        "v_batt_min_v", "V", "lowest battery voltage of the run", fn=lambda v: float(v.frame.v_batt_V.min())
+        "v_batt_min_v",
+        "V",
+        "lowest battery voltage of the run",
+        fn=lambda v: v.extreme("v_batt_V", "min", v.frame),
     ),
     Metric(
-        "v_batt_max_v", "V", "highest battery voltage of the run", fn=lambda v: float(v.frame.v_batt_V.max())
+        "v_batt_max_v",
+        "V",
+        "highest battery voltage of the run",
+        fn=lambda v: v.extreme("v_batt_V", "max", v.frame),
     ),
     Metric(
         "v_batt_min_braking_v",
         "V",
         "lowest battery voltage while braking",
-        fn=lambda v: float(v.braking.v_batt_V.min()),
+        fn=lambda v: v.extreme("v_batt_V", "min", v.braking),
     ),
     Metric(
         "v_batt_max_braking_v",
         "V",
         "highest battery voltage while braking",
-        fn=lambda v: float(v.braking.v_batt_V.max()),
+        fn=lambda v: v.extreme("v_batt_V", "max", v.braking),
     ),
     Metric(
         "v_batt_before_brake_v",
@@ -336,7 +347,7 @@ def compute(view: RunView) -> dict[str, float | int]:
     out: dict[str, float | int] = {}
     for m in REGISTRY:
         if m.fn is not None:
-            value = m.fn(view)
+            value = m.fn(view) if m.applies is None or m.applies(view) else math.nan
             out[m.name] = value if isinstance(value, int) else float(value)
     return out
 
@@ -352,6 +363,7 @@ def table() -> pd.DataFrame:
                 "sign": m.sign,
                 "group": m.group,
                 "kind": m.kind,
+                "missing when": m.absent,
             }
             for m in REGISTRY
         ]

@@ -288,12 +288,23 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
 
 # --- sampling -------------------------------------------------------------------------
 
+SIGNALS = {
+    "T_e_main_Nm": lambda o: o["T_e_main"],
+    "T_e_aux_Nm": lambda o: o["T_e_aux"],
+    "T_e_total_Nm": lambda o: o["T_e_main"] + o["T_e_aux"],
+    "v_batt_V": lambda o: o["v_batt_1"],
+    "i_batt_A": lambda o: o["i_batt_1"],
+    "p_batt_W": lambda o: o["v_batt_1"] * o["i_batt_1"],
+}
+"""Output-table columns that are functions of the drive's outputs, and whose extremes the
+metrics locate on the solution (:func:`refine`), not on the output grid."""
+
 
 def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
     """States and outputs on a uniform grid plus each segment's end points."""
-    ts, ys, outs, on = [], [], [], []
+    ts, ys, outs, on, which = [], [], [], [], []
     n_before = 0
-    for seg in segs:
+    for n_seg, seg in enumerate(segs):
         t0, t1 = seg.t[0], seg.t[-1]
         dt = dts[0] if t1 <= t_brake else dts[1]
         grid = np.arange(math.ceil(t0 / dt) * dt, t1, dt)
@@ -304,10 +315,18 @@ def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
         ys.append(Y)
         outs.append(out)
         on.append(np.full(t.size, seg.drive.aux is not None and seg.drive.aux.on > 0.0))
+        which.append(np.full(t.size, n_seg))
         n_before += 0 if seg.phase.braking else t.size
     keys = outs[0].keys()
     sig = {k: np.concatenate([np.broadcast_to(o[k], ts[n].shape) for n, o in enumerate(outs)]) for k in keys}
-    return np.concatenate(ts), np.concatenate(ys, axis=1), sig, np.concatenate(on), n_before
+    return (
+        np.concatenate(ts),
+        np.concatenate(ys, axis=1),
+        sig,
+        np.concatenate(on),
+        n_before,
+        np.concatenate(which),
+    )
 
 
 def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
@@ -336,14 +355,14 @@ def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
             "omega_m_rad_s": w_m,
             "omega_cmd_rad_s": col("omega_cmd", has_main),
             "vehicle_speed_m_s": vehicle_speed(veh, w_m) if veh is not None else nan,
-            "T_e_main_Nm": col("T_e_main", has_main),
-            "T_e_aux_Nm": col("T_e_aux", has_aux),
-            "T_e_total_Nm": sig["T_e_main"] + sig["T_e_aux"],
+            "T_e_main_Nm": SIGNALS["T_e_main_Nm"](sig) if has_main else nan,
+            "T_e_aux_Nm": SIGNALS["T_e_aux_Nm"](sig) if has_aux else nan,
+            "T_e_total_Nm": SIGNALS["T_e_total_Nm"](sig),
             "omega_e_main_rad_s": col("omega_e_main", has_main),
             "omega_e_aux_rad_s": np.where(aux_on, sig["omega_e_aux"], np.nan) if has_aux else nan,
-            "v_batt_V": sig["v_batt_1"],
-            "i_batt_A": sig["i_batt_1"],
-            "p_batt_W": sig["v_batt_1"] * sig["i_batt_1"],
+            "v_batt_V": SIGNALS["v_batt_V"](sig),
+            "i_batt_A": SIGNALS["i_batt_A"](sig),
+            "p_batt_W": SIGNALS["p_batt_W"](sig),
             "soc_pct": 100.0 * (1.0 - drive.part_state("battery_1", Y).it / b1.Q),
             "slip_main": slip(sig["omega_e_main"]) if has_main else nan,
             "slip_aux": np.where(aux_on, slip(sig["omega_e_aux"]), np.nan) if has_aux else nan,
@@ -402,6 +421,43 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
     if getattr(drive.shaft, "vehicle", None) is None:
         df["vehicle_speed_m_s"] = np.nan
     return df
+
+
+def refine(segs: list[Segment], which: np.ndarray, frame: pd.DataFrame):
+    """``extreme(column, kind, rows)``: the ``min`` or ``max`` of a :data:`SIGNALS` column over
+    the frame rows ``rows``, located on the solution.
+
+    The grid's extreme brackets the true one between its neighbouring samples of the same
+    segment; a bounded scalar search on the segment's dense output finds it there.
+    """
+    from scipy.optimize import minimize_scalar
+
+    t_all = frame.time_s.to_numpy()
+
+    def extreme(column: str, kind: str, rows: pd.DataFrame) -> float:
+        values = rows[column]
+        if values.isna().all() or not len(values):
+            return math.nan
+        k = int(values.idxmin() if kind == "min" else values.idxmax())
+        best = float(values[k])
+        n_seg = which[k] if k < which.size else -1
+        if n_seg < 0:
+            return best
+        seg, sign = segs[n_seg], 1.0 if kind == "min" else -1.0
+        lo_t, hi_t = rows.time_s.min(), rows.time_s.max()
+        lo = max(t_all[k - 1] if k > 0 and which[k - 1] == n_seg else t_all[k], lo_t, seg.t[0])
+        hi = min(t_all[k + 1] if k + 1 < which.size and which[k + 1] == n_seg else t_all[k], hi_t, seg.t[-1])
+        if not hi > lo:
+            return best
+
+        def f(t: float) -> float:
+            _, out = seg.drive.evaluate(float(t), seg.dense(np.array([t]))[:, 0].tolist())
+            return sign * float(SIGNALS[column](out))
+
+        found = minimize_scalar(f, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9})
+        return min(sign * best, float(found.fun)) * sign
+
+    return extreme
 
 
 # --- the energy ledger -------------------------------------------------------------
@@ -465,10 +521,15 @@ def run(
     phases, kinks = plan(scenario, drive, v)
     segs = simulate(drive, y0, phases, kinks, rtol, engine, solver)
     t_brake, t_stop = v[f"{prefix}.t_brake"], float(segs[-1].t[-1])
-    t, Y, sig, aux_on, n_before = _sample(segs, DT_OUT[scenario], t_brake)
+    t, Y, sig, aux_on, n_before, which = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
     df = _frame(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
+    before = df.iloc[:n_before]  # with its left limit at the brake, dropped below
+    # One row per time: at a segment boundary the later segment's (the right limit) stays.
+    which = np.concatenate([which, np.full(len(df) - which.size, -1)])
+    keep = ~df.time_s.duplicated(keep="last").to_numpy()
+    df, which = df[keep].reset_index(drop=True), which[keep]
     yb, ys = state_at(segs, t_brake), segs[-1].y[:, -1]
     view = metrics.RunView(
         scenario,
@@ -482,6 +543,7 @@ def run(
         sum(s.evaluations for s in segs),
         ledger(braking_drive, y0, ys),
         ledger(braking_drive, yb, ys),
-        n_before,
+        before,
+        refine(segs, which, df),
     )
     return Result(scenario, df, v, metrics.compute(view))

@@ -654,9 +654,10 @@ class HybridStudy:
         it_b = it_from_soc(pack, mh["soc_start_pct"] / 100.0)
         self.gl("v_t0", float(fh.v_batt_V.iloc[0]))
         self.gl("H_v_brake", mh["v_batt_before_brake_v"])
-        self.gl("H_v_max_brk", bh.v_batt_V.max())
+        self.gl("H_v_max_brk", mh["v_batt_max_braking_v"])
+        # The metric is the peak located on the solution: at least the output grid's.
         self.check(
-            bh.v_batt_V.max() == mh["v_batt_max_braking_v"], 'bh.v_batt_V.max() == mh["v_batt_max_braking_v"]'
+            mh["v_batt_max_braking_v"] >= bh.v_batt_V.max(), 'mh["v_batt_max_braking_v"] >= bh.v_batt_V.max()'
         )
         th_v = TV.loc["hyb_v_batt_max", "value"]
         tol_v = TOLERANCE[TV.loc["hyb_v_batt_max", "reading"]]

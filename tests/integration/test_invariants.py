@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from conftest import VARIANTS, scenario_of, simulated
 
+from hbrake import metrics
 from hbrake.scenarios import build, resolve, run
 
 LEDGER = 1e-6
@@ -109,8 +110,29 @@ def test_no_nan_in_outputs(case):
         if col in UNDEFINED or any(a in col for a in absent):
             continue
         assert not brk[col].isna().any(), (case, col)
+    missing = {m.name for m in metrics.REGISTRY if m.absent}  # NaN where they do not apply
     assert not any(
         np.isnan(v)
         for k, v in res.metrics.items()
-        if isinstance(v, float) and not any(a in k for a in absent)
+        if isinstance(v, float) and k not in missing and not any(a in k for a in absent)
     )
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_one_row_per_time(case):
+    t = result(case).frame.time_s.to_numpy()
+    assert np.all(np.diff(t) > 0.0)
+
+
+def test_peaks_are_located_on_the_solution(monkeypatch):
+    # On a 20-times finer output grid the sampled peak approaches the located one, which the
+    # default grid misses (the regen charge current: -49.65 A on 1 ms, -50.02 A located).
+    from hbrake import scenarios
+
+    coarse = result("regen").metrics
+    monkeypatch.setitem(scenarios.DT_OUT, "regen", (2e-3, 5e-5))
+    fine = run("regen")
+    brk = fine.frame[(fine.frame.time_s >= coarse["t_brake_s"]) & (fine.frame.time_s <= coarse["t_stop_s"])]
+    for column, metric in (("i_batt_A", "i_batt_peak_charge_a"), ("T_e_total_Nm", "torque_peak_braking_nm")):
+        assert coarse[metric] <= brk[column].min() <= coarse[metric] + 1e-3 * abs(coarse[metric])
+    assert fine.metrics["i_batt_peak_charge_a"] == pytest.approx(coarse["i_batt_peak_charge_a"], rel=1e-6)

@@ -223,3 +223,10 @@ def test_cli_compare_prints_every_thesis_row(capsys):
     for row_id in thesis_values().id:
         assert row_id in out
     assert "reproduced" in out
+
+
+def test_metrics_that_do_not_apply_are_null_with_a_reason(results):
+    plug = json.loads(results["plug"].to_json())
+    assert plug["stopping_distance_m"] is None
+    assert "no vehicle" in metrics.BY_NAME["stopping_distance_m"].absent
+    assert results["regen"].metrics["stopping_distance_m"] > 0.0
