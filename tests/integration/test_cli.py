@@ -233,3 +233,231 @@ def test_simulation_failure_exit_1(monkeypatch, capsys):
     monkeypatch.setattr(cli, "run", fails)
     assert cli.main(["run", "regen", "--json"]) == 1
     assert "simulation failed: at t = 1.8 s" in _one_line(capsys.readouterr().err)
+
+
+# --- help, JSON document, params, missing values (issue 11) -----------------------------
+
+
+def test_help_describes_every_scenario_with_an_example(capsys):
+    for argv in (["--help"], ["run", "--help"], ["plot", "--help"]):
+        assert cli.main(argv) == 0
+        out = capsys.readouterr().out
+        for name, (what, example) in cli.SCENARIO_HELP.items():
+            assert f"  {name} " in out and f"e.g. {example}" in out
+            assert " ".join(what.split()[:4]) in " ".join(out.split())
+    assert cli.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    for command in ("run", "params", "compare", "plot"):
+        assert f"  hbrake {command} " in out  # an example of every command
+
+
+@pytest.mark.parametrize("scenario", list(cli.SCENARIO_HELP))
+def test_help_examples_parse(scenario):
+    """Every example command in the help is a valid command line."""
+    argv = cli.SCENARIO_HELP[scenario][1].split()[1:]
+    args = cli.parser().parse_args(argv)
+    assert args.scenario == scenario
+
+
+def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
+    from hbrake.metrics import BY_NAME, names
+    from hbrake.scenarios import resolve
+
+    assert cli.main(["run", "plug", "--set", "plug.R_ext=4", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert list(doc) == ["hbrake", "scenario", "inputs", "input_units", "overrides", "metrics", "units"]
+    assert doc["hbrake"] == cli.version() and doc["scenario"] == "plug"
+    assert doc["inputs"] == resolve("plug", {"plug.R_ext": "4"})
+    assert doc["overrides"] == {"plug.R_ext": 4.0}
+    assert set(doc["input_units"]) == set(doc["inputs"]) and doc["input_units"]["plug.R_ext"] == "ohm"
+    assert set(names()) <= set(doc["metrics"]) and set(doc["units"]) == set(doc["metrics"])
+    for name, u in doc["units"].items():
+        m = BY_NAME[name]
+        assert u == {"unit": m.unit, "meaning": m.meaning, "sign": m.sign}
+
+
+def test_missing_values_print_null_in_text_as_in_json(capsys):
+    assert cli.main(["run", "plug", "--json"]) == 0
+    metrics = json.loads(capsys.readouterr().out)["metrics"]
+    missing = {k for k, v in metrics.items() if v is None}
+    assert missing  # plug: the main motor does not brake, no stopping distance of the vehicle
+    assert cli.main(["run", "plug"]) == 0
+    text = capsys.readouterr().out
+    printed = dict(line.split(None, 1) for line in text.splitlines())
+    assert {k for k, v in printed.items() if v == "null"} == missing
+    assert not [v for v in printed.values() if v.strip().lower() in ("nan", "inf", "-inf", "none")]
+
+
+def test_json_has_no_nan_token(monkeypatch, capsys):
+    from hbrake.scenarios import run as real_run
+
+    def with_inf(*a, **k):
+        res = real_run(*a, **k)
+        res.metrics["t_stop_s"] = float("inf")
+        res.metrics["t_brake_s"] = float("nan")
+        return res
+
+    monkeypatch.setattr(cli, "run", with_inf)
+    assert cli.main(["run", "plug", "--json"]) == 0
+    raw = capsys.readouterr().out
+    assert "NaN" not in raw and "Infinity" not in raw
+    doc = json.loads(raw)
+    assert doc["metrics"]["t_stop_s"] is None and doc["metrics"]["t_brake_s"] is None
+    assert cli.main(["run", "plug"]) == 0
+    lines = dict(line.split(None, 1) for line in capsys.readouterr().out.splitlines())
+    assert lines["t_stop_s"] == lines["t_brake_s"] == "null"
+
+
+def test_params_shows_the_reason(capsys):
+    from hbrake.scenarios import entries
+
+    assert cli.main(["params", "hybrid"]) == 0
+    out = capsys.readouterr().out
+    for name, e in entries("hybrid").items():
+        assert name in out
+        assert f"reason: {' '.join(e.reason.split())}" in out
+
+
+# --- compare --json | --csv -------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def compare_table():
+    return cli._compare_table()
+
+
+def test_compare_json_rows_and_verdicts(monkeypatch, compare_table, capsys):
+    from hbrake.thesis import thesis_values
+
+    monkeypatch.setattr(cli, "_compare_table", lambda: compare_table)
+    assert cli.main(["compare", "--json"]) == 0
+    raw = capsys.readouterr().out
+    assert "NaN" not in raw
+    doc = json.loads(raw)
+    assert doc["hbrake"] == cli.version() and doc["columns"] == cli.COMPARE_COLUMNS
+    assert [r["id"] for r in doc["rows"]] == list(thesis_values().id)
+    assert sum(doc["verdicts"].values()) == len(doc["rows"])
+    assert doc["verdicts"]["reproduced"] == sum(r["verdict"] == "reproduced" for r in doc["rows"])
+    assert any(r["ratio"] is None for r in doc["rows"])  # "not compared" rows have no ratio
+
+
+def test_compare_text_prints_missing_as_null(monkeypatch, compare_table, capsys):
+    monkeypatch.setattr(cli, "_compare_table", lambda: compare_table)
+    assert cli.main(["compare"]) == 0
+    out = capsys.readouterr().out
+    assert "null" in out and "NaN" not in out and "nan" not in out
+
+
+def test_compare_csv_file_and_stdout(monkeypatch, compare_table, tmp_path, capsys):
+    import pandas as pd
+
+    monkeypatch.setattr(cli, "_compare_table", lambda: compare_table)
+    target = tmp_path / "compare.csv"
+    assert cli.main(["compare", "--csv", str(target), "--json"]) == 0
+    json.loads(capsys.readouterr().out)
+    back = pd.read_csv(target, dtype={"figure": str})
+    assert list(back.columns) == cli.COMPARE_COLUMNS and len(back) == len(compare_table)
+    _no_leftovers(tmp_path)
+    assert cli.main(["compare", "--csv", "-"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0] == ",".join(cli.COMPARE_COLUMNS) and len(out.splitlines()) == len(back) + 1
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--csv", "-", "--json"], "--csv - and --json both write to standard output"),
+        (["--csv", ""], "--csv '': empty path"),
+        (["--csv", "/nonexistent-folder/c.csv"], "folder '/nonexistent-folder' does not exist"),
+    ],
+)
+def test_compare_output_refused_before_running(monkeypatch, capsys, args, needle):
+    def must_not_run():
+        raise AssertionError("ran before checking the output")
+
+    monkeypatch.setattr(cli, "_compare_table", must_not_run)
+    assert cli.main(["compare", *args]) == 2
+    assert needle in _one_line(capsys.readouterr().err)
+
+
+# --- plot ---------------------------------------------------------------------------------
+
+
+def test_plot_writes_the_figure(tmp_path, capsys):
+    svg, png = tmp_path / "plug.svg", tmp_path / "plug_torque.png"
+    assert cli.main(["plot", "plug", "--out", str(svg)]) == 0
+    assert cli.main(["plot", "plug", "--quantity", "torque", "--set", "plug.R_ext=4", "--out", str(png)]) == 0
+    assert capsys.readouterr() == ("", "")
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "</svg>" in text
+    assert "Fig. 3.2" in text and "thesis" in text  # the matching thesis figure's markers
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    _no_leftovers(tmp_path)
+
+
+@pytest.mark.parametrize("quantity", list(cli.PLOTS))
+def test_plot_every_quantity_draws(quantity, monkeypatch):
+    """Each quantity's column exists and its labels pass the plotting checks (one run, no file)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    res = _plug_result()
+    fig = cli.draw(res, quantity)
+    (ax,) = fig.axes
+    assert ax.lines and ax.get_title().startswith(f"hbrake plug: {quantity}")
+    plt.close(fig)
+
+
+_PLUG = {}
+
+
+def _plug_result():
+    if not _PLUG:
+        from hbrake.scenarios import run
+
+        _PLUG["res"] = run("plug")
+    return _PLUG["res"]
+
+
+@pytest.mark.parametrize(
+    "out, needle",
+    [
+        ("plug.txt", "'.txt' is not a figure format"),
+        ("plug", "no suffix is not a figure format"),
+        ("-", "cannot write to standard output"),
+        ("", "empty path"),
+        ("nope/plug.svg", "folder 'nope' does not exist"),
+    ],
+)
+def test_plot_output_refused_before_simulating(monkeypatch, tmp_path, capsys, out, needle):
+    def must_not_run(*a, **k):
+        raise AssertionError("simulated before checking the output")
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "run", must_not_run)
+    assert cli.main(["plot", "plug", "--out", out]) == 2
+    assert needle in _one_line(capsys.readouterr().err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plot_failed_run_leaves_no_file(monkeypatch, tmp_path, capsys):
+    target = tmp_path / "plug.svg"
+    target.write_text("previous figure\n")
+
+    def failing(*a, **k):
+        raise SimulationError("at t = 0.2 s: battery voltage left its domain (simulated)")
+
+    monkeypatch.setattr(cli, "run", failing)
+    assert cli.main(["plot", "plug", "--out", str(target)]) == 1
+    assert "simulation failed" in _one_line(capsys.readouterr().err)
+    assert target.read_text() == "previous figure\n"
+    _no_leftovers(tmp_path)
+
+
+def test_plot_bad_set_and_quantity_refused(capsys):
+    assert cli.main(["plot", "plug", "--set", "plug.R_ext=-1", "--out", "x.svg"]) == 2
+    assert "plug.R_ext = -1.0 is out of range" in _one_line(capsys.readouterr().err)
+    assert cli.main(["plot", "plug", "--quantity", "slip", "--out", "x.svg"]) == 2
+    assert "invalid choice: 'slip'" in _one_line(capsys.readouterr().err)
