@@ -140,7 +140,18 @@ class Entry:
         return f"[{self.low:g}, {self.high:g}] {self.unit}"
 
     def parse(self, text) -> float | str:
-        """Check a value (number, or string from the command line) against the range."""
+        """Check a value (number, or string from the command line) against the range.
+
+        Parameters
+        ----------
+        text : float or str
+            The value; a string is read as a number for a numeric entry.
+
+        Returns
+        -------
+        float or str
+            The checked value.
+        """
         if self.choices:
             if not isinstance(text, str) or text not in self.choices:
                 raise ParameterError(f"{self.name} = {show(text)} is not allowed: {self.allowed}")
@@ -164,6 +175,18 @@ def load_entries(path: Path, kind: str) -> dict[str, Entry]:
     value of the wrong type, out of range, ``low > high``) raises
     :class:`~hbrake._validate.DataFileError`, one line naming the file, the entry, the key,
     the value and the rule.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        ``data/assumptions.toml`` or ``data/scenario_thesis.toml``.
+    kind : str
+        What the file's entries are (``assumption`` or ``thesis``), stored in each entry.
+
+    Returns
+    -------
+    dict
+        ``SECTION.KEY`` to :class:`Entry`.
     """
     raw = read_toml(path)
     out = {}
@@ -240,7 +263,18 @@ def thesis_inputs() -> dict[str, Entry]:
 
 
 def value(name: str) -> float | str:
-    """Default value of entry ``SECTION.KEY`` (register or thesis inputs)."""
+    """Default value of entry ``SECTION.KEY`` (register or thesis inputs).
+
+    Parameters
+    ----------
+    name : str
+        ``SECTION.KEY``.
+
+    Returns
+    -------
+    float or str
+        A number, or the text of a choice.
+    """
     for entries in (register(), thesis_inputs()):
         if name in entries:
             return entries[name].value
@@ -248,7 +282,17 @@ def value(name: str) -> float | str:
 
 
 def number_value(name: str) -> float:
-    """Default value of the numeric entry ``SECTION.KEY``."""
+    """Default value of the numeric entry ``SECTION.KEY``.
+
+    Parameters
+    ----------
+    name : str
+        ``SECTION.KEY`` of a numeric entry.
+
+    Returns
+    -------
+    float
+    """
     v = value(name)
     if isinstance(v, str):
         raise ParameterError(f"scenario input {name!r} is a choice ({v!r}), not a number")

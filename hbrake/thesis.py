@@ -128,6 +128,17 @@ def parse_metric(expr: str) -> tuple[str, ...]:
     """Split a metric expression into ``(name,)`` or ``(name_a, op, name_b)``.
 
     Raise :class:`~hbrake.ParameterError` for any other form or an unknown name.
+
+    Parameters
+    ----------
+    expr : str
+        A metric name of :mod:`hbrake.metrics`, or two joined by ``/`` or ``-``
+        (``metric`` column of ``data/thesis_values.csv``).
+
+    Returns
+    -------
+    tuple of str
+        ``(name,)`` or ``(name_a, op, name_b)``.
     """
     m = _EXPR.match(expr)
     if not m:
@@ -141,7 +152,19 @@ def parse_metric(expr: str) -> tuple[str, ...]:
 
 
 def evaluate_metric(expr: str, metrics: dict) -> float:
-    """Value of a metric expression from a ``metrics`` dict; NaN if a name is missing."""
+    """Value of a metric expression from a ``metrics`` dict; NaN if a name is missing.
+
+    Parameters
+    ----------
+    expr : str
+        A metric expression (:func:`parse_metric`).
+    metrics : dict
+        Metric name to value, e.g. :attr:`hbrake.scenarios.Result.metrics`.
+
+    Returns
+    -------
+    float
+    """
     parts = parse_metric(expr)
 
     def get(name):
@@ -160,6 +183,16 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
     ``value`` and ``tolerance`` are floats (``tolerance`` NaN when empty); all other
     columns are strings. A malformed file raises :class:`~hbrake.ParameterError` naming the
     file, the row ``id`` and the column.
+
+    Parameters
+    ----------
+    path : pathlib.Path or str, optional
+        The file; ``data/thesis_values.csv`` by default.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per thesis value, the columns :data:`COLUMNS`.
     """
     path = Path(path) if path is not None else THESIS_VALUES_CSV
     try:
@@ -233,6 +266,18 @@ def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
     the rotor reaches 99 % of the RMF speed: "attains the rated speed" read as 99 %,
     since the approach is asymptotic), ``omega_r_final_rad_s`` and ``torque_at_sync_nm``
     (both at ``t_end``, by which the rotor has settled at synchronous speed).
+
+    Parameters
+    ----------
+    t_end : float, optional
+        End of the run (s).
+    v_qs : float, optional
+        q-axis voltage (V).
+
+    Returns
+    -------
+    dict
+        The four metrics above, by name.
     """
     from scipy.optimize import brentq
 
@@ -290,6 +335,18 @@ def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = 
     bound; a zero thesis value: within :data:`ZERO_ATOL`), ``qualitative`` when ours has
     the same sign and is within a factor of 2, ``not reproduced`` otherwise. ``ratio`` is
     ours/thesis, NaN where the thesis value is 0 or there is no metric.
+
+    Parameters
+    ----------
+    metrics_by_scenario : dict
+        Scenario name to metrics dict, as above.
+    values : pandas.DataFrame, optional
+        The thesis values; :func:`thesis_values` by default.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``values`` with our value, ``ratio`` and ``verdict`` added, one row per thesis value.
     """
     df = thesis_values() if values is None else values
     out = []
@@ -332,6 +389,16 @@ def claims(results: dict) -> pd.DataFrame:
     Each row: the claim, where the thesis makes it, the evidence (our numbers) and a
     status — ``full`` when the claim holds in our simulation, ``partial`` when it holds
     only in part (stated in the evidence), ``not reproduced`` otherwise.
+
+    Parameters
+    ----------
+    results : dict
+        Scenario name to :class:`hbrake.scenarios.Result`, as above.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per claim.
     """
     p, r, h = (results[s].metrics for s in ("plug", "regen", "hybrid"))
     df = results["regen"].frame

@@ -46,7 +46,18 @@ FLOATS = SimpleNamespace(
 
 def namespace(*xs: object) -> Any:
     """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, ``numpy`` if any is a NumPy
-    array (or NumPy scalar), else :data:`FLOATS`."""
+    array (or NumPy scalar), else :data:`FLOATS`.
+
+    Parameters
+    ----------
+    *xs : object
+        The arguments of the equation to be evaluated.
+
+    Returns
+    -------
+    types.ModuleType or types.SimpleNamespace
+        A namespace with the array functions the equations use (``where``, ``clip``, ...).
+    """
     found: ModuleType | SimpleNamespace = FLOATS
     for x in xs:
         t = type(x)
@@ -61,5 +72,14 @@ def namespace(*xs: object) -> Any:
 
 
 def traced(x: object) -> bool:
-    """True for a JAX array or tracer (whose value may be unknown)."""
+    """True for a JAX array or tracer (whose value may be unknown).
+
+    Parameters
+    ----------
+    x : object
+
+    Returns
+    -------
+    bool
+    """
     return type(x).__module__.startswith("jax")
