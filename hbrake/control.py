@@ -66,7 +66,7 @@ class SpeedController:
     T_max: float
     """Torque limit (N·m)."""
     P_max: float
-    """Power limit (W): |T*| <= P_max/|omega_m| above the base speed; ``inf``: no limit."""
+    """Power limit (W): ``|T*| <= P_max/|omega_m|`` above the base speed; ``inf``: no limit."""
 
     def __post_init__(self):
         for field, low, low_open, unit in (
@@ -99,7 +99,7 @@ class SpeedController:
         return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
 
     def torque_limit(self, omega_m):
-        """min(T_max, P_max/|omega_m|) (N·m), eq. 2.15."""
+        """``min(T_max, P_max/|omega_m|)`` (N·m), eq. 2.15."""
         xp = namespace(omega_m)
         w = xp.abs(omega_m)
         return xp.minimum(self.T_max, self.P_max / xp.maximum(w, self.P_max / self.T_max))

@@ -20,7 +20,7 @@ from hbrake.book_values import braking_window
 T_SWING = 0.15
 """s: the end of the first swing of the plug-braking transient."""
 WE_REST = 0.01
-"""rad/s: |omega_e| at or below which the field is taken to be at rest."""
+"""rad/s: ``|omega_e|`` at or below which the field is taken to be at rest."""
 SL_FROM = 0.5
 """s after the brake command: the slip-frequency check starts."""
 SL_TOL = 1e-4
