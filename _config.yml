@@ -117,10 +117,6 @@ sphinx:
       # numpydoc's generic type words ("mapping of str to float", "sequence of (x, y)"),
       # which name no class
       - [ "py:class", "(mapping|sequence|iterable|callable|array_like|array-like|scalar|matrix|expression|expressions)" ]
-      # TEMPORARY (issue 11): docstring slips in modules that are being edited elsewhere;
-      # remove each line once that docstring is fixed. hbrake/fast.py MAX_STEPS refers to
-      # :data:`GROWTH`, which has no docstring (a "#:" comment would document it);
-      # hbrake/cli.py (module docstring) and hbrake/simulate.py (check_domain) write
-      # :class:`SimulationError` unqualified (~hbrake.drive.SimulationError resolves).
+      # TEMPORARY (issue 11): hbrake/fast.py MAX_STEPS refers to :data:`GROWTH`, which has
+      # no docstring yet (fast.py is being edited); remove once documented.
       - [ "py:data", "GROWTH" ]
-      - [ "py:class", "SimulationError" ]

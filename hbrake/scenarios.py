@@ -46,7 +46,7 @@ SECTIONS = {
     "hybrid": ("foc", "hybrid", "machine_main", "machine_aux"),
 }
 FIELD_AT_REST = 0.01
-"""|omega_e| (rad/s) below which the field counts as standing still (slip undefined)."""
+"""``|omega_e|`` (rad/s) below which the field counts as standing still (slip undefined)."""
 T_LIMIT = 60.0
 """Longest braking simulated (s); a drive that has not stopped by then is an error."""
 DT_OUT = {"plug": (1e-4, 1e-4), "regen": (2e-3, 1e-3), "hybrid": (2e-3, 5e-4)}

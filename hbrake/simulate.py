@@ -196,7 +196,7 @@ def _margins(drive: Drive, out: dict, y, n: int) -> dict[str, np.ndarray]:
 
 
 def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool = False) -> None:
-    """Raise :class:`SimulationError` at the first accepted step outside the §2.4 limits.
+    """Raise :class:`~hbrake.drive.SimulationError` at the first accepted step outside the §2.4 limits.
 
     ``on_boundary``: the integration stopped where the domain event fired, so a state
     within :data:`BOUNDARY` of a limit counts as outside.
