@@ -1,31 +1,58 @@
 """Benchmark the routes through the same components: wall time, work, compile time, accuracy.
 
 For each scenario: the reference path (scipy LSODA on the float right-hand side, rtol 1e-8)
-and the compiled path (diffrax, JAX) with each solver at rtol 1e-6: best of 5 wall time of
-the whole ``run()`` (output table included), right-hand-side evaluations or solver steps, the
-first call (compilation, or a disk-cache hit when the cache is warm), the ratio against the
-reference measured in the same run, and the largest metric change against the reference
-and at half the tolerance (converged when ≤ 0.1 %).
+and the compiled path (diffrax, JAX) with each solver: best of 5 wall time of the whole
+``run()`` (output table included), right-hand-side evaluations (scipy) or accepted steps
+(diffrax), the first call in this process (compilation, or a disk-cache hit when the cache
+is warm), the ratio against the reference measured in the same run, and the largest
+metric change against the reference, against the stored baseline
+(tests/fixtures/metrics_baseline.json) and at half the tolerance (converged when ≤ 0.1 %).
+Then the free acceleration of the 3-hp machine to 95 % speed, a batch of hybrid runs with
+different inputs (:func:`hbrake.fast.run_batch`), and the start-up of a fresh process with
+an empty and with a warm compilation cache.
 
-Run with ``make benchmark`` or ``.venv/bin/python benchmarks/run.py``. Prints; asserts nothing.
+The whole benchmark runs on one core (``sched_setaffinity``). Run with ``make benchmark`` or
+``.venv/bin/python benchmarks/run.py [--quick]`` (``--quick``: no Tsit5 route, a batch of
+100). ``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
-from hbrake import metrics
-from hbrake.scenarios import SCENARIOS, run
+import numpy as np
 
-ROUTES = (("scipy", "lsoda", 1e-8), ("diffrax", "kvaerno5", 1e-6), ("diffrax", "tsit5", 1e-6))
+if hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+from hbrake import fast, metrics  # noqa: E402
+from hbrake.scenarios import SCENARIOS, run  # noqa: E402
+
+QUICK = "--quick" in sys.argv
+ROUTES = (
+    ("scipy", "lsoda", 1e-8),
+    ("diffrax", "kvaerno5", 1e-6),
+    ("diffrax", "kvaerno5", 1e-5),
+    ("diffrax", "kvaerno4", 1e-6),
+) + (() if QUICK else (("diffrax", "tsit5", 1e-6),))
 """(engine, solver, rtol) of each route measured."""
 RESULTS = tuple(m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result")
+BASELINE = json.loads(
+    (Path(__file__).parents[1] / "tests" / "fixtures" / "metrics_baseline.json").read_text()
+)
+ROOT = Path(__file__).parents[1]
 
 
-def _timed(scenario: str, engine: str, solver: str, rtol: float):
+def _timed(scenario: str, engine: str, solver: str, rtol: float, overrides=None):
     t0 = time.perf_counter()
-    res = run(scenario, rtol=rtol, engine=engine, solver=solver)
+    res = run(scenario, overrides, rtol=rtol, engine=engine, solver=solver)
     return time.perf_counter() - t0, res
 
 
@@ -36,7 +63,7 @@ def max_change(a: dict, b: dict) -> tuple[float, str]:
         if k not in a or k not in b:
             continue
         va, vb = a[k], b[k]
-        if not (math.isfinite(va) and math.isfinite(vb)):
+        if va is None or vb is None or not (math.isfinite(va) and math.isfinite(vb)):
             continue
         scale = max(abs(va), abs(vb))
         if scale > 1e-9 and abs(va - vb) / scale > worst:
@@ -44,10 +71,10 @@ def max_change(a: dict, b: dict) -> tuple[float, str]:
     return worst, name
 
 
-def main() -> None:
+def routes() -> None:
     print(
-        f"{'scenario':8s} {'route':18s} {'rtol':>6s} {'first (s)':>10s} {'best of 5 (s)':>14s} "
-        f"{'vs ref':>7s} {'work':>8s} {'vs ref, max metric':>19s} {'at rtol/2':>10s}"
+        f"{'scenario':8s} {'route':18s} {'rtol':>6s} {'first (s)':>10s} {'best of 5 (ms)':>15s} "
+        f"{'vs ref':>7s} {'work':>7s} {'max vs ref':>11s} {'vs stored':>10s} {'at rtol/2':>10s}"
     )
     for s in SCENARIOS:
         ref_time, ref = math.inf, None
@@ -58,14 +85,118 @@ def main() -> None:
                 ref_time, ref = best, res
             assert ref is not None
             half = run(s, rtol=rtol / 2, engine=engine, solver=solver)
-            d_ref, _ = max_change(res.metrics, ref.metrics)
+            d_ref, n_ref = max_change(res.metrics, ref.metrics)
+            d_base, _ = max_change(res.metrics, BASELINE[s]["metrics"])
             d_half, _ = max_change(res.metrics, half.metrics)
             print(
-                f"{s:8s} {engine + ' ' + solver:18s} {rtol:6.0e} {first:10.3f} {best:14.3f} "
-                f"{best / ref_time:7.2f} {res.metrics['rhs_evaluations']:8d} "
-                f"{100 * d_ref:18.4f}% {100 * d_half:9.4f}%"
+                f"{s:8s} {engine + ' ' + solver:18s} {rtol:6.0e} {first:10.3f} {1e3 * best:15.1f} "
+                f"{best / ref_time:7.3f} {res.metrics['rhs_evaluations']:7d} "
+                f"{100 * d_ref:10.4f}% {100 * d_base:9.4f}% {100 * d_half:9.4f}%",
+                flush=True,
             )
     print("work: right-hand-side evaluations (scipy) or accepted steps (diffrax)")
+
+
+def free_acceleration() -> None:
+    from scipy.optimize import brentq
+
+    from hbrake.machine import simulate_fixed_supply, thesis_table_iii
+
+    p = thesis_table_iii()
+    target = 0.95 * p.omega_b
+
+    def scipy_t95(rtol):
+        sol = simulate_fixed_supply(p, 220.0, 0.0, p.omega_b, 1.0, rtol=rtol, atol=rtol)
+        k = int(np.argmax(sol.y[4] >= target))
+        return brentq(lambda s: sol.sol(s)[4] - target, sol.t[k - 1], sol.t[k], xtol=1e-13), sol.nfev
+
+    truth, _ = scipy_t95(1e-11)
+    print(f"\nfree acceleration, 3 hp, t95 (truth: DOP853 at rtol 1e-11) = {truth:.6f} s")
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        t95, nfev = scipy_t95(1e-6)
+        times.append(time.perf_counter() - t0)
+    ref = min(times)
+    print(
+        f"  scipy DOP853 rtol 1e-6     best of 5 {1e3 * ref:8.3f} ms  {nfev:5d} evals  "
+        f"t95 error {100 * abs(t95 - truth) / truth:.5f} %"
+    )
+    for solver in ("tsit5", "dopri5", "dopri8"):
+        t0 = time.perf_counter()
+        fast.free_acceleration_time(p, 220.0, 0.95, solver=solver)
+        first = time.perf_counter() - t0
+        times = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            t95, steps = fast.free_acceleration_time(p, 220.0, 0.95, solver=solver)
+            times.append(time.perf_counter() - t0)
+        print(
+            f"  diffrax {solver:7s} rtol 1e-6 best of 5 {1e3 * min(times):8.3f} ms  {steps:5d} steps "
+            f"t95 error {100 * abs(t95 - truth) / truth:.5f} %  first {first:.2f} s  "
+            f"vs ref {min(times) / ref:.3f}"
+        )
+
+
+def batch() -> None:
+    n = int(os.environ.get("HBRAKE_BATCH", 100 if QUICK else 1000))
+    rng = np.random.default_rng(12)
+    members = [
+        {
+            "foc.decel_cmd": repr(150.0 * rng.uniform(0.8, 1.2)),
+            "hybrid.R_ext": repr(8.0 * rng.uniform(0.8, 1.2)),
+            "machine_main.J": repr(1.662 * rng.uniform(0.9, 1.1)),
+            "foc.soc0": repr(rng.uniform(90.0, 99.9)),
+        }
+        for _ in range(n)
+    ]
+    chunk = fast.BATCH_CHUNK
+    t0 = time.perf_counter()
+    fast.run_batch("hybrid", members[:chunk])
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    out = fast.run_batch("hybrid", members)
+    wall = time.perf_counter() - t0
+    failed = sum(isinstance(r, Exception) for r in out)
+    check = [0, n // 2, n - 1]
+    d_un = max(
+        max_change(out[k].metrics, run("hybrid", members[k], engine="diffrax", rtol=1e-6).metrics)[0]
+        for k in check
+    )
+    d_ref = max(max_change(out[k].metrics, run("hybrid", members[k]).metrics)[0] for k in check)
+    print(
+        f"\nbatch: {n} hybrid runs, 4 inputs varied, chunks of {chunk}, one core: {wall:.1f} s "
+        f"({1e3 * wall / n:.1f} ms a run; first chunk incl. compile {first:.1f} s); {failed} failed; "
+        f"members {check}: max metric change vs unbatched {100 * d_un:.4f} %, "
+        f"vs reference {100 * d_ref:.4f} %"
+    )
+
+
+def startup() -> None:
+    code = (
+        "import time; t0 = time.perf_counter(); from hbrake.scenarios import run; "
+        "r = run('hybrid', engine='diffrax', rtol=1e-6); print(time.perf_counter() - t0)"
+    )
+    print("\nfresh process, run('hybrid', engine='diffrax') including imports (wall of the process):")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, HBRAKE_CACHE_DIR=cache)
+        for label in ("first-ever (empty cache)", "cached", "cached"):
+            t0 = time.perf_counter()
+            inner = subprocess.run(
+                [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+            )
+            print(f"  {label:25s} {time.perf_counter() - t0:6.2f} s (in-process {float(inner.stdout):.2f} s)")
+    cli = [str(Path(sys.executable).with_name("hbrake")), "run", "hybrid", "--json"]
+    t0 = time.perf_counter()
+    subprocess.run(cli, capture_output=True, check=True, cwd=ROOT)
+    print(f"  hbrake run hybrid --json (the CLI, reference path) {time.perf_counter() - t0:6.2f} s")
+
+
+def main() -> None:
+    routes()
+    free_acceleration()
+    batch()
+    startup()
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ import dataclasses
 import os
 import threading
 from pathlib import Path
+from typing import Any
 
 import jax
 import numpy as np
@@ -140,7 +141,7 @@ faster per step on regen than 50,000). A segment that needs more is solved again
 GROWTH = 8
 MAX_STEPS_LIMIT = 4096 * 8**3
 """Bound on the steps of one segment."""
-PID = {"pcoeff": 0.3, "icoeff": 0.3}
+PCOEFF, ICOEFF = 0.3, 0.3
 """PID step-size control (the I-only default: ``pcoeff = 0, icoeff = 1``). Measured on the
 hybrid stop with Kvaerno5 at rtol 1e-6: 1,962 accepted steps against 3,249 (regen 620
 against 963), every metric within 0.1 % of the reference (benchmarks/run.py)."""
@@ -175,7 +176,7 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver, max_step
         y0,
         args=drive,
         saveat=diffrax.SaveAt(t1=True, dense=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, **PID),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=PCOEFF, icoeff=ICOEFF),
         event=event,
         max_steps=max_steps,
         throw=False,
@@ -317,7 +318,7 @@ class _Batch:
         self.size, self.rtol, self.solver = size, rtol, solver
         self.cond = threading.Condition()
         self.requests: dict[int, tuple] = {}
-        self.replies: dict[int, tuple] = {}
+        self.replies: dict[int, Any] = {}
         self.finished: set[int] = set()
 
     def ask(self, member: int, request: tuple):
@@ -353,7 +354,7 @@ class _Batch:
         pad = (drive0, y00, t00, t00, cr0)
         rows = [requests.get(i, pad) for i in range(self.size)]
         treedef = jax.tree_util.tree_structure(device(drive0))
-        if any(jax.tree_util.tree_structure(device(r[0])) != treedef for r in rows):
+        if any(jax.tree_util.tree_structure(device(r[0])) != treedef for r in rows):  # type: ignore[operator]
             raise ValueError("run_batch: the members' drives differ in structure; batch them separately")
         slots = [_slots(r[4]) for r in rows]
         batch = (
@@ -369,8 +370,9 @@ class _Batch:
         max_steps = MAX_STEPS
         while True:
             sol = solve_batch(*batch, solver=self.solver, max_steps=max_steps)
-            codes = np.asarray(sol.result._value)
-            if not np.any(codes == diffrax.RESULTS.max_steps_reached._value) or max_steps >= MAX_STEPS_LIMIT:
+            if not bool(jax.numpy.any(sol.result == diffrax.RESULTS.max_steps_reached)):
+                break
+            if max_steps >= MAX_STEPS_LIMIT:
                 break
             max_steps *= GROWTH
         ts, ys = np.asarray(sol.ts[:, -1]), np.asarray(sol.ys[:, -1])
