@@ -39,6 +39,7 @@ QUICK = "--quick" in sys.argv
 ROUTES = (
     ("scipy", "lsoda", 1e-8),
     ("diffrax", "kvaerno5", 1e-6),
+    ("diffrax", "kvaerno5-pid", 1e-6),
     ("diffrax", "kvaerno5", 1e-5),
     ("diffrax", "kvaerno4", 1e-6),
 ) + (() if QUICK else (("diffrax", "tsit5", 1e-6),))
@@ -73,7 +74,7 @@ def max_change(a: dict, b: dict) -> tuple[float, str]:
 
 def routes() -> None:
     print(
-        f"{'scenario':8s} {'route':18s} {'rtol':>6s} {'first (s)':>10s} {'best of 5 (ms)':>15s} "
+        f"{'scenario':8s} {'route':21s} {'rtol':>6s} {'first (s)':>10s} {'best of 5 (ms)':>15s} "
         f"{'vs ref':>7s} {'work':>7s} {'max vs ref':>11s} {'vs stored':>10s} {'at rtol/2':>10s}"
     )
     for s in SCENARIOS:
@@ -87,11 +88,12 @@ def routes() -> None:
             half = run(s, rtol=rtol / 2, engine=engine, solver=solver)
             d_ref, n_ref = max_change(res.metrics, ref.metrics)
             d_base, _ = max_change(res.metrics, BASELINE[s]["metrics"])
-            d_half, _ = max_change(res.metrics, half.metrics)
+            d_half, n_half = max_change(res.metrics, half.metrics)
+            worst = n_half if d_half > 1e-3 else ""
             print(
-                f"{s:8s} {engine + ' ' + solver:18s} {rtol:6.0e} {first:10.3f} {1e3 * best:15.1f} "
+                f"{s:8s} {engine + ' ' + solver:21s} {rtol:6.0e} {first:10.3f} {1e3 * best:15.1f} "
                 f"{best / ref_time:7.3f} {res.metrics['rhs_evaluations']:7d} "
-                f"{100 * d_ref:10.4f}% {100 * d_base:9.4f}% {100 * d_half:9.4f}%",
+                f"{100 * d_ref:10.4f}% {100 * d_base:9.4f}% {100 * d_half:9.4f}% {worst}",
                 flush=True,
             )
     print("work: right-hand-side evaluations (scipy) or accepted steps (diffrax)")

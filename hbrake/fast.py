@@ -141,10 +141,13 @@ faster per step on regen than 50,000). A segment that needs more is solved again
 GROWTH = 8
 MAX_STEPS_LIMIT = 4096 * 8**3
 """Bound on the steps of one segment."""
-PCOEFF, ICOEFF = 0.3, 0.3
-"""PID step-size control (the I-only default: ``pcoeff = 0, icoeff = 1``). Measured on the
-hybrid stop with Kvaerno5 at rtol 1e-6: 1,962 accepted steps against 3,249 (regen 620
-against 963), every metric within 0.1 % of the reference (benchmarks/run.py)."""
+CONTROLLERS = {"": (0.0, 1.0), "pid": (0.3, 0.3)}
+"""``(pcoeff, icoeff)`` of the step-size control, by the suffix of a solver's name
+(``"kvaerno5-pid"``): diffrax's default I control, and the PID gains diffrax suggests for
+stiff problems. Measured with Kvaerno5 at rtol 1e-6 (benchmarks/run.py): PID takes 1,962
+accepted steps on hybrid against 3,249 (regen 602 against 963), but on regen halving the
+tolerance then moves the peak battery current by 0.54 % (I control: 0.03 %), so it fails
+the issue's convergence rule and is not the default."""
 ROOT_TOL = 1e-12
 """Tolerance of the Newton root finder that locates the events (s, on the event time)."""
 
@@ -153,7 +156,11 @@ def _rates_term(t, y, drive):
     return drive.evaluate(t, y, outputs=False)[0]
 
 
-def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver, max_steps: int):
+def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, name: str, max_steps: int):
+    kind, _, control = name.partition("-")
+    solver = SOLVERS[kind]()
+    pcoeff, icoeff = CONTROLLERS[control]
+
     def crossing(k):
         def cond(t, y, args, **kwargs):
             return y[index[k]] - levels[k]
@@ -176,7 +183,7 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, solver, max_step
         y0,
         args=drive,
         saveat=diffrax.SaveAt(t1=True, dense=True),
-        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=PCOEFF, icoeff=ICOEFF),
+        stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol, pcoeff=pcoeff, icoeff=icoeff),
         event=event,
         max_steps=max_steps,
         throw=False,
@@ -198,8 +205,11 @@ implicit with an autodiff Jacobian: Kvaerno3, Kvaerno4, Kvaerno5)."""
 
 @jax.jit(static_argnames=("solver", "max_steps"))
 def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5", max_steps=MAX_STEPS):
-    """One segment: the diffrax solution from ``t0`` to ``t1`` or the first event."""
-    return _solve(drive, y0, t0, t1, index, levels, rtol, atol, SOLVERS[solver](), max_steps)
+    """One segment: the diffrax solution from ``t0`` to ``t1`` or the first event.
+
+    ``solver``: a name of :data:`SOLVERS`, optionally with a :data:`CONTROLLERS` suffix.
+    """
+    return _solve(drive, y0, t0, t1, index, levels, rtol, atol, solver, max_steps)
 
 
 @jax.jit(static_argnames=("solver", "max_steps"))
@@ -208,7 +218,7 @@ def solve_batch(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5",
     axis (``drive``: a pytree of stacked numbers); each member ends at its own event."""
 
     def one(d, y, a, b, i, lv, tol):
-        return _solve(d, y, a, b, i, lv, rtol, tol, SOLVERS[solver](), max_steps)
+        return _solve(d, y, a, b, i, lv, rtol, tol, solver, max_steps)
 
     return jax.vmap(one)(drive, y0, t0, t1, index, levels, atol)
 
