@@ -285,21 +285,24 @@ def _dense(sol, ts, member=None) -> np.ndarray:
     ts = np.atleast_1d(np.asarray(ts, np.float64))
     padded = np.full(_bucket(ts.size), ts[-1] if ts.size else 0.0)
     padded[: ts.size] = ts
+    # Only the interpolation crosses into compiled code: fewer leaves, a cheaper call (the
+    # peak refinement of the metrics evaluates single points).
     if member is None:
-        return np.asarray(dense_states(sol, padded))[:, : ts.size]
-    return np.asarray(dense_member(sol, member, padded))[:, : ts.size]
+        return np.asarray(dense_states(sol.interpolation, padded))[:, : ts.size]
+    return np.asarray(dense_member(sol.interpolation, member, padded))[:, : ts.size]
 
 
 @jax.jit
-def dense_states(sol, ts):
-    """States at the times ``ts`` (states × times) from a segment's dense output."""
-    return jax.vmap(sol.evaluate)(ts).T
+def dense_states(interpolation, ts):
+    """States at the times ``ts`` (states × times) from a segment's dense output
+    (``solution.interpolation``)."""
+    return jax.vmap(interpolation.evaluate)(ts).T
 
 
 @jax.jit
-def dense_member(sol, member, ts):
+def dense_member(interpolation, member, ts):
     """:func:`dense_states` of member ``member`` of a batched solution."""
-    one = jax.tree_util.tree_map(lambda x: x[member], sol)
+    one = jax.tree_util.tree_map(lambda x: x[member], interpolation)
     return jax.vmap(one.evaluate)(ts).T
 
 
