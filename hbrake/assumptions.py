@@ -25,6 +25,7 @@ EXPECTED = {
         "plug.t_end",
         "plug.voltage_ratio",
         "plug.coupling",
+        "plug.switch_angle_deg",
         "foc.omega_m_cmd",
         "foc.t_ramp",
         "foc.decel_cmd",

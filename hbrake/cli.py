@@ -440,6 +440,42 @@ def _cmd_compare(args) -> int:
     return EXIT_OK
 
 
+ENVELOPE_DEFAULT = {"plug": "plug.switch_angle_deg"}
+"""The input ``hbrake envelope`` varies by default."""
+
+
+def _cmd_envelope(args) -> int:
+    from hbrake.sensitivity import PERIODIC, envelope
+
+    key = args.over or ENVELOPE_DEFAULT.get(args.scenario)
+    if key is None:
+        raise ParameterError(f"--over: no default input to vary for {args.scenario}; name one")
+    overrides = _overrides(args.scenario, args.set)
+    entry = entries(args.scenario).get(key)
+    if entry is None or entry.choices:
+        raise ParameterError(f"--over {key!r}: not a numeric input of {args.scenario} (see hbrake params)")
+    if not 2 <= args.n <= 361:
+        raise ParameterError(f"--n {args.n}: allowed 2 to 361 values")
+    if key in PERIODIC:  # one period, without its repeated end
+        values = [entry.low + (entry.high - entry.low) * k / args.n for k in range(args.n)]
+    else:
+        values = [entry.low + (entry.high - entry.low) * k / (args.n - 1) for k in range(args.n)]
+    table, summary = envelope(args.scenario, key, values, overrides)
+    if args.json:
+        doc = {
+            "hbrake": version(),
+            "scenario": args.scenario,
+            "over": key,
+            "values": values,
+            "runs": table.to_dict(orient="records"),
+            "envelope": summary.to_dict(orient="index"),
+        }
+        _print(_dumps(doc))
+    else:
+        _print(summary.to_string(float_format=lambda x: f"{x:.6g}", na_rep="null"))
+    return EXIT_OK
+
+
 def _figure_format(text: str) -> str:
     """The format of ``--out``'s file name (its suffix), checked against what matplotlib writes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -623,6 +659,25 @@ def parser() -> argparse.ArgumentParser:
         help="what to draw against time (default: speed, the first figure of each scenario)",
     )
     g.set_defaults(func=_cmd_plot)
+    e = sub.add_parser(
+        "envelope",
+        help="run a scenario over the values of one input and print worst, best and default",
+        description=(
+            "Run one scenario over N evenly spaced values of one input (default for plug: the "
+            "supply phase angle of the phase swap, plug.switch_angle_deg, over its 180-degree "
+            "period) and print, for the peak torque, peak stator current, peak battery current "
+            "and braking time, the worst and best values, where they occur, and the default."
+        ),
+        epilog=scen + "\n\nexamples:\n  hbrake envelope plug\n  hbrake envelope plug --n 13 --json"
+        "\n  hbrake envelope regen --over foc.decel_cmd --n 5",
+        formatter_class=raw,
+    )
+    _scenario_arg(e)
+    _set_arg(e)
+    e.add_argument("--over", metavar="SECTION.KEY", help="the input to vary (see hbrake params)")
+    e.add_argument("--n", type=int, default=36, help="number of values (default 36: every 5 degrees)")
+    e.add_argument("--json", action="store_true", help="print the runs and the envelope as one JSON object")
+    e.set_defaults(func=_cmd_envelope)
     return p
 
 

@@ -219,6 +219,25 @@ def rotation(theta: float) -> np.ndarray:
     return np.array([[c, -s], [s, c]])
 
 
+def frame_change(theta_from: float, theta_to: float) -> np.ndarray:
+    """The 2 × 2 map of (q, d) quantities from a frame at ``theta_from`` to one at ``theta_to``.
+
+    ``K_s(theta_to) K_s(theta_from)⁻¹`` restricted to (q, d): the phase quantities are the
+    same, only the frame moves (a rotation by ``theta_to − theta_from``).
+
+    Parameters
+    ----------
+    theta_from, theta_to : float
+        Frame angles (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The matrix M with ``(f_q, f_d)_to = M (f_q, f_d)_from``.
+    """
+    return (K_s(theta_to) @ K_s_inv(theta_from))[:2, :2]
+
+
 def abc_to_qd0(f_abc, theta: float) -> np.ndarray:
     """``K_s(theta) @ f_abc``; ``f_abc`` may be (3,) or (3, n)."""
     return K_s(theta) @ np.asarray(f_abc, dtype=float)

@@ -176,6 +176,12 @@ REGISTRY: tuple[Metric, ...] = (
         fn=lambda v: _min_or_nan(v, "aux", "T_e_aux_Nm"),
     ),
     Metric(
+        "i_s_peak_braking_a",
+        "A",
+        "largest stator current (phase peak, |i_qs + j i_ds|) of the braking machine while braking",
+        fn=lambda v: v.extreme(f"i_s_{v.braking_key}_A", "max", v.braking),
+    ),
+    Metric(
         "i_batt_peak_charge_a",
         "A",
         "largest charging current while braking (≤ 0)",

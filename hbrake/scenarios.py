@@ -35,7 +35,13 @@ from hbrake.components import (
 )
 from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive, SimulationError
-from hbrake.machine import DqModel, InductionMachineParameters, thesis_table_ii, thesis_table_iii
+from hbrake.machine import (
+    DqModel,
+    InductionMachineParameters,
+    frame_change,
+    thesis_table_ii,
+    thesis_table_iii,
+)
 from hbrake.simulate import ENGINES, Crossing, Phase, Segment, simulate
 from hbrake.vehicle import thesis_table_i, vehicle_speed
 
@@ -234,6 +240,24 @@ def foc_initial_state(drive: Drive, soc0: float) -> np.ndarray:
 # --- the scenarios as phases ----------------------------------------------------------
 
 
+def swap_supply_phases(drive: Drive, y: np.ndarray, theta: float) -> np.ndarray:
+    """The state after swapping two supply phases of the plugged machine at angle ``theta``.
+
+    Before, the frame is at the supply's angle ``theta`` (``v = (V, 0)``); after swapping b
+    and c the supply's space vector is at ``−theta`` and turns the other way, so the frame
+    keeping ``v = (V, 0)`` jumps to ``−theta``: stator and rotor fluxes are mapped by
+    :func:`hbrake.machine.frame_change` (a rotation by ``−2 theta``). ``theta = 0`` leaves them
+    unchanged (the continuous reversal ``omega_e -> −omega_e``).
+    """
+    M = frame_change(theta, -theta)
+    y = np.array(y, float)
+    lay = drive.layout
+    for q, d in (("aux.F_qs", "aux.F_ds"), ("aux.F_qr", "aux.F_dr")):
+        k_q, k_d = lay.index(q), lay.index(d)
+        y[k_q], y[k_d] = M @ np.array([y[k_q], y[k_d]])
+    return y
+
+
 def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float, ...]]:
     """The phases of ``scenario`` and the kinks of its inputs (s)."""
     if scenario == "plug":
@@ -242,9 +266,14 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
         assert aux is not None and aux.dq.p is not None
 
         def plug(d: Drive) -> Drive:
-            # Plugging: omega_e -> -omega_e with R_ext inserted (the fluxes are continuous).
+            # Plugging: omega_e -> -omega_e with R_ext inserted.
             m = aux.dq.p.with_external_rotor_resistance(v["plug.R_ext"])
             return d.replace(aux=dataclasses.replace(aux, dq=DqModel(m), omega_e=-aux.omega_e))
+
+        def swap(d: Drive, y: np.ndarray) -> np.ndarray:
+            # Phases b and c swapped at supply angle theta: the frame that keeps v = (V, 0)
+            # jumps from theta to -theta; the machine's own (abc) fluxes are continuous.
+            return swap_supply_phases(d, y, math.radians(v["plug.switch_angle_deg"]))
 
         return [
             Phase("motoring", t_brake, {"t_end": "plugging"}),
@@ -255,6 +284,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
                 (Crossing("standstill", "shaft.omega_r", 0.0),),
                 plug,
                 braking=True,
+                jump=swap,
             ),
         ], ()
     t_brake = v["foc.t_brake"]
@@ -295,6 +325,8 @@ SIGNALS = {
     "v_batt_V": lambda o: o["v_batt_1"],
     "i_batt_A": lambda o: o["i_batt_1"],
     "p_batt_W": lambda o: o["v_batt_1"] * o["i_batt_1"],
+    "i_s_main_A": lambda o: (o["i_qs_main"] ** 2 + o["i_ds_main"] ** 2) ** 0.5,
+    "i_s_aux_A": lambda o: (o["i_qs_aux"] ** 2 + o["i_ds_aux"] ** 2) ** 0.5,
 }
 """Output-table columns that are functions of the drive's outputs, and whose extremes the
 metrics locate on the solution (:func:`refine`), not on the output grid."""
@@ -369,6 +401,9 @@ def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
             "i_qs_main_A": col("i_qs_main", has_main),
             "i_ds_main_A": col("i_ds_main", has_main),
             "i_qs_aux_A": col("i_qs_aux", has_aux),
+            "i_ds_aux_A": col("i_ds_aux", has_aux),
+            "i_s_main_A": SIGNALS["i_s_main_A"](sig) if has_main else nan,
+            "i_s_aux_A": SIGNALS["i_s_aux_A"](sig) if has_aux else nan,
             "v_qs_main_V": col("v_qs_main", has_main),
             "v_ds_main_V": col("v_ds_main", has_main),
             "p_in_main_W": col("P_in_main", has_main),
@@ -413,10 +448,10 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
         df[icol] = 0.0
         df[scol] = 100.0 * (1.0 - x.it / b.Q)
     if drive.main is None:
-        for col in ("T_e_main_Nm", "i_qs_main_A", "i_ds_main_A", "p_in_main_W"):
+        for col in ("T_e_main_Nm", "i_qs_main_A", "i_ds_main_A", "i_s_main_A", "p_in_main_W"):
             df[col] = np.nan
     if drive.aux is None:
-        for col in ("T_e_aux_Nm", "i_qs_aux_A", "p_in_aux_W"):
+        for col in ("T_e_aux_Nm", "i_qs_aux_A", "i_ds_aux_A", "i_s_aux_A", "p_in_aux_W"):
             df[col] = np.nan
     if getattr(drive.shaft, "vehicle", None) is None:
         df["vehicle_speed_m_s"] = np.nan

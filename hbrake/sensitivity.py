@@ -257,11 +257,17 @@ def entry_table(entries: Mapping[str, Any]) -> pd.DataFrame:
 # --- the one-at-a-time study ---------------------------------------------------------------
 
 
+PERIODIC = ("plug.switch_angle_deg",)
+"""Inputs whose range is one period (a phase angle: both ends give the same run). They are
+left out of the one-at-a-time study; :func:`envelope` reports their effect."""
+
+
 def plan(scenario_names: Iterable[str] = scenarios.SCENARIOS) -> list[Setting]:
     """The settings of the study.
 
-    Every register entry a scenario uses at its low and high end, every choice of a choice
-    entry (register or thesis input); stated numbers are not varied.
+    Every register entry a scenario uses at its low and high end (except the
+    :data:`PERIODIC` ones), every choice of a choice entry (register or thesis input);
+    stated numbers are not varied.
 
     Parameters
     ----------
@@ -275,7 +281,7 @@ def plan(scenario_names: Iterable[str] = scenarios.SCENARIOS) -> list[Setting]:
     out: list[Setting] = []
     for s in scenario_names:
         for name, e in scenarios.entries(s).items():
-            if e.kind != "assumption" and not e.choices:
+            if (e.kind != "assumption" and not e.choices) or name in PERIODIC:
                 continue
             if e.choices:
                 out += [Setting(name, s, "choice", c) for c in e.choices]
@@ -1099,3 +1105,59 @@ def decel_figure(scan: pd.DataFrame, w_brake: float, a_main: float) -> Any:
     ax2.legend([x for x, _ in keep], [t for _, t in keep], loc="center right", fontsize=8)
     ax1.set_title("Braking demand: duration and net energy of regenerative and hybrid braking")
     return fig
+
+
+ENVELOPE_METRICS = (
+    "torque_peak_braking_nm",
+    "i_s_peak_braking_a",
+    "i_batt_peak_discharge_a",
+    "braking_duration_s",
+)
+"""What the envelope over an input reports: peak torque, peak stator current, peak battery
+current and the braking time."""
+
+
+def envelope(
+    scenario: str, key: str, values, overrides: dict | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Results over the values of one input, and their envelope.
+
+    Parameters
+    ----------
+    scenario : str
+        ``plug``, ``regen`` or ``hybrid``.
+    key : str
+        The input varied (``SECTION.KEY``), e.g. ``plug.switch_angle_deg``.
+    values : iterable of float
+        Its values.
+    overrides : dict, optional
+        Other inputs (``SECTION.KEY -> text``).
+
+    Returns
+    -------
+    (pandas.DataFrame, pandas.DataFrame)
+        One row per value (the input and :data:`ENVELOPE_METRICS`), and the envelope: for
+        each metric the ``worst`` (largest magnitude), ``best`` (smallest), the ``default``
+        (the input at its register value) and the input values where worst and best occur.
+    """
+    base = dict(overrides or {})
+    rows = []
+    for x in values:
+        m = scenarios.run(scenario, {**base, key: repr(float(x))}).metrics
+        rows.append({key: float(x), **{n: m[n] for n in ENVELOPE_METRICS}})
+    table = pd.DataFrame(rows)
+    default = scenarios.run(scenario, base).metrics
+    summary = []
+    for n in ENVELOPE_METRICS:
+        size = table[n].abs()
+        summary.append(
+            {
+                "metric": n,
+                "worst": table[n][size.idxmax()],
+                f"worst at {key}": table[key][size.idxmax()],
+                "best": table[n][size.idxmin()],
+                f"best at {key}": table[key][size.idxmin()],
+                "default": default[n],
+            }
+        )
+    return table, pd.DataFrame(summary).set_index("metric")

@@ -54,6 +54,8 @@ class Phase:
     """What changes when the phase begins."""
     braking: bool = False
     """A phase after the brake command."""
+    jump: Callable[[Drive, np.ndarray], np.ndarray] | None = None
+    """How the state changes when the phase begins (a change of reference frame)."""
 
 
 @dataclass(frozen=True)
@@ -258,6 +260,8 @@ def simulate(
         if entering:
             if phase.switch is not None:
                 drive = phase.switch(drive)
+            if phase.jump is not None:
+                y = phase.jump(drive, y)
             lay = drive.layout
             crossings = [
                 (c.name, lay.index(c.state), float(c.level(y)) if callable(c.level) else float(c.level))

@@ -19,6 +19,7 @@ VARIANTS = {
     "regen_no_guard": {"foc.omega_e_guard": "off"},
     "hybrid_aux_pack": {"hybrid.aux_supply": "pack"},
     "hybrid_late_engage": {"hybrid.engage_fraction": "0.5"},
+    "plug_switch_angle_90": {"plug.switch_angle_deg": "90"},
 }
 """Every scenario and variant the invariant suite runs: name -> overrides."""
 

@@ -230,3 +230,23 @@ def test_metrics_that_do_not_apply_are_null_with_a_reason(results):
     assert plug["stopping_distance_m"] is None
     assert "no vehicle" in metrics.BY_NAME["stopping_distance_m"].absent
     assert results["regen"].metrics["stopping_distance_m"] > 0.0
+
+
+def test_plugging_switch_angle_changes_the_first_swing_only_through_the_frame():
+    default = run("plug").metrics
+    half_turn = run("plug", {"plug.switch_angle_deg": "180"}).metrics
+    quarter = run("plug", {"plug.switch_angle_deg": "90"}).metrics
+    for k in ("torque_peak_braking_nm", "i_s_peak_braking_a", "braking_duration_s"):
+        assert half_turn[k] == pytest.approx(default[k], rel=1e-6)  # period 180 degrees
+    # At 90 degrees the fluxes enter the reversed frame turned by 180 degrees: a milder swing.
+    assert abs(quarter["torque_peak_braking_nm"]) < 0.5 * abs(default["torque_peak_braking_nm"])
+    assert quarter["i_s_peak_braking_a"] < default["i_s_peak_braking_a"]
+
+
+def test_cli_envelope_over_the_switch_angle(capsys):
+    assert cli.main(["envelope", "plug", "--n", "4", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["values"] == [0.0, 45.0, 90.0, 135.0]
+    env = doc["envelope"]["torque_peak_braking_nm"]
+    assert env["worst"] <= env["default"] and env["best"] >= env["worst"]
+    assert cli.main(["envelope", "plug", "--over", "plug.coupling"]) == 2

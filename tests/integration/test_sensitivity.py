@@ -72,7 +72,9 @@ def test_plan_covers_every_register_entry_and_the_guard():
     for s in SCENARIOS:
         for name, e in entries(s).items():
             got = [(st.setting, st.value) for st in plan if st.scenario == s and st.entry == name]
-            if e.kind == "assumption" and not e.choices:
+            if name in sensitivity.PERIODIC:
+                assert got == []  # a phase angle: its envelope, not its ends
+            elif e.kind == "assumption" and not e.choices:
                 assert got == [("low", e.low), ("high", e.high)]
             elif e.choices:
                 assert got == [("choice", c) for c in e.choices]
