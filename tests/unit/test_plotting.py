@@ -129,3 +129,101 @@ def test_plot_runs_and_soc_with_fake_results():
     )
     assert drawn[-1] == "plug_soc_change" and "plug_soc_start" in drawn
     assert any("thesis:" in t.get_text() and "points" in t.get_text() for t in fig.axes[1].texts)
+
+
+# --- chapter 4: hybrid braking --------------------------------------------------------------
+def test_mark_thesis_row_labels_levels_times_and_bands():
+    from hbrake.thesis import TOLERANCE
+
+    tvi = thesis_values().set_index("id")
+    fig, ax = plotting.new_figure()
+    row = tvi.loc["hyb_t_stop"]
+    art = plotting.mark_thesis_row(ax, tvi, "hyb_t_stop", kind="time", tag="stop")
+    assert art.get_label() == f"thesis Fig. {row['figure']} (stop): {float(row['value']):g} s"
+    assert art.get_linestyle() == "-."  # event times dash-dotted
+    level = plotting.mark_thesis_row(ax, tvi, "hyb_torque_peak", tag="H")
+    assert level.get_linestyle() == "--"
+    band = plotting.mark_thesis_row(ax, tvi, "hyb_p_peak", scale=1e-3, unit="kW", band=True)
+    tol = TOLERANCE[tvi.loc["hyb_p_peak", "reading"]]
+    assert "about" in band.get_label() and f"(±{100 * tol:.0f} %)" in band.get_label()
+    assert band.get_label().split(": about ")[1].split(" ")[1] == "kW"
+
+
+def _fake_hybrid_runs():
+    """A ``study_hybrid.Runs`` of synthetic frames with the columns the figures draw."""
+    from hbrake.study_hybrid import Runs
+
+    t = np.linspace(0.0, 7.0, 71)
+    cols = [
+        "omega_cmd_rad_s",
+        "vehicle_speed_m_s",
+        "T_e_total_Nm",
+        "T_e_main_Nm",
+        "T_e_aux_Nm",
+        "omega_m_rad_s",
+        "omega_e_main_rad_s",
+        "v_batt_V",
+        "i_batt_A",
+        "i_main_A",
+        "i_aux_A",
+        "i_qs_main_A",
+        "i_qs_aux_A",
+        "p_batt_W",
+        "p_in_main_W",
+        "p_in_aux_W",
+        "soc_pct",
+    ]
+    frame = pd.DataFrame({"time_s": t, **{c: np.cos(t + k) - 1.0 for k, c in enumerate(cols)}})
+
+    class Res:
+        parameters = {"foc.T_max": 400.0, "foc.P_max": 50e3}
+        metrics = {"t_brake_s": 3.0, "t_stop_s": 6.0, "soc_start_pct": 99.0}
+
+    Res.frame = frame
+    keys = ("R", "H", "R0", "H0")
+    b = frame[(t >= 3.0) & (t <= 6.0)]
+    return Runs(
+        res={k: Res() for k in keys},
+        f={k: frame for k in keys},
+        m={k: Res.metrics for k in keys},
+        b={k: b for k in keys},
+    )
+
+
+def test_hybrid_figures_draw_every_series():
+    tvi = thesis_values().set_index("id")
+    runs = _fake_hybrid_runs()
+    fig = plotting.plot_hybrid_speed(runs, tvi)
+    (ax,) = fig.axes
+    assert ax.get_xlim() == (0.0, 7.0) and len(ax.child_axes) == 1  # the shaft-speed axis
+    assert len(ax.lines) == 5 + 3  # command, 4 runs; 3 thesis rows
+    fig = plotting.plot_hybrid_torque(runs, tvi, zoom=0.6)
+    assert fig.axes[1].get_xlim() == pytest.approx((2.95, 3.6))
+    assert any("−400 N m" in line.get_label() for line in fig.axes[0].lines)
+    share = {k: pd.DataFrame({"time_s": runs.b[k].time_s, "share": 0.5}) for k in ("H", "H0")}
+    fig = plotting.plot_hybrid_final(runs, tvi, share, k_guard=10.0, w_guard=40.0, t_guard=4.0)
+    assert len(fig.axes) == 3 and all(ax.get_xlim() == pytest.approx((2.9, 6.1)) for ax in fig.axes)
+    assert [line.get_ydata()[0] for line in fig.axes[1].lines[:2]] == [50.0, 50.0]
+    for plot, n_axes in (
+        (plotting.plot_hybrid_voltage, 1),
+        (plotting.plot_hybrid_current, 2),
+        (plotting.plot_hybrid_power, 1),
+        (plotting.plot_hybrid_soc, 2),
+    ):
+        fig = plot(runs, tvi)
+        assert len(fig.axes) == n_axes, plot.__name__
+        assert all(ax.get_legend() is not None for ax in fig.axes), plot.__name__
+
+
+def test_hybrid_variants_figure_has_one_style_per_variant():
+    from hbrake.study_hybrid import VARIANTS
+
+    runs = _fake_hybrid_runs()
+    styles = plotting.hybrid_variant_styles()
+    assert len(styles) == len(VARIANTS) + 2
+    names = ["R: regen", "H: hybrid (default)", *VARIANTS]
+    variants = dict(zip(names, [runs.res["H"]] * len(names), strict=True))
+    tvi = thesis_values().set_index("id")
+    fig = plotting.plot_hybrid_variants(variants, styles, tvi, t_brake=3.0, t_end=7.0)
+    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()][: len(names)] == names
+    assert fig.axes[2].get_xlim() == pytest.approx((2.8, 7.0))
