@@ -260,3 +260,54 @@ def pole_placement(p, f_1: float) -> dict:
         "w_1_f1": 2 * math.pi * f_1,
         "poles": poles,
     }
+
+
+def phase_swap() -> dict:
+    """Plugging as a swap of supply phases b and c, from the transform of eqs 2.21–2.24.
+
+    A balanced set of phase angle ``theta`` is ``(V, 0)`` in the frame at ``theta``. After
+    swapping b and c it is ``(V, 0)`` in the frame at ``-theta``, which turns the other way
+    (``omega_e -> -omega_e``); the machine's own (abc) quantities do not jump, so its dq states
+    enter the new frame through ``K_s(-theta) K_s(theta)^-1``: a rotation by ``-2 theta``. It
+    is the identity only at ``theta = 0`` (mod pi): the continuous reversal.
+
+    Returns
+    -------
+    dict
+        ``before``, ``after``: the supply in the frames at ``theta`` and ``-theta`` (sympy
+        column vectors, simplified); ``jump``: the 2 × 2 state map (sympy); ``identity_at``:
+        the angles in [0, 2 pi) where the map is the identity.
+
+    Raises
+    ------
+    AssertionError
+        If the derivation does not give ``(V, 0)`` in both frames, the jump is not the
+        rotation by ``-2 theta``, or :func:`hbrake.machine.frame_change` differs from it.
+    """
+    from hbrake.machine import frame_change
+
+    th, V = sp.symbols("theta V", real=True)
+    a = 2 * sp.pi / 3
+
+    def K(x):
+        return sp.Rational(2, 3) * sp.Matrix(
+            [
+                [sp.cos(x), sp.cos(x - a), sp.cos(x + a)],
+                [sp.sin(x), sp.sin(x - a), sp.sin(x + a)],
+                [sp.Rational(1, 2)] * 3,
+            ]
+        )
+
+    abc = V * sp.Matrix([sp.cos(th), sp.cos(th - a), sp.cos(th + a)])
+    swapped = sp.Matrix([abc[0], abc[2], abc[1]])
+    before = sp.simplify(K(th) * abc)
+    after = sp.simplify(K(-th) * swapped)
+    jump = (K(-th) * K(th).inv())[:2, :2]
+    rotation = sp.Matrix([[sp.cos(2 * th), sp.sin(2 * th)], [-sp.sin(2 * th), sp.cos(2 * th)]])
+    assert before == sp.Matrix([V, 0, 0]) and after == sp.Matrix([V, 0, 0])
+    assert sp.simplify(sp.expand_trig(jump - rotation)) == sp.zeros(2, 2)
+    jump = rotation  # the same matrix, in its simplest form
+    for x in (0.3, 1.1, 2.0):
+        assert np.allclose(np.array(jump.subs(th, x), dtype=float), frame_change(x, -x), atol=1e-12)
+    identity_at = sorted(sp.solveset(sp.Eq(sp.cos(2 * th), 1), th, sp.Interval.Ropen(0, 2 * sp.pi)))
+    return {"before": before, "after": after, "jump": jump, "identity_at": identity_at}

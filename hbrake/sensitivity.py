@@ -1107,14 +1107,14 @@ def decel_figure(scan: pd.DataFrame, w_brake: float, a_main: float) -> Any:
     return fig
 
 
-ENVELOPE_METRICS = (
-    "torque_peak_braking_nm",
-    "i_s_peak_braking_a",
-    "i_batt_peak_discharge_a",
-    "braking_duration_s",
-)
-"""What the envelope over an input reports: peak torque, peak stator current, peak battery
-current and the braking time."""
+ENVELOPE_METRICS = {
+    "torque_peak_braking_nm": "peak braking torque",
+    "i_s_peak_braking_a": "peak stator current",
+    "i_batt_peak_discharge_a": "peak battery current",
+    "braking_duration_s": "braking time",
+}
+"""What the envelope over an input reports (metric -> short label): peak torque, peak stator
+current, peak battery current and the braking time."""
 
 
 def envelope(
@@ -1161,3 +1161,34 @@ def envelope(
             }
         )
     return table, pd.DataFrame(summary).set_index("metric")
+
+
+def plot_envelope(table: pd.DataFrame, key: str, unit: str, default: float):
+    """The :data:`ENVELOPE_METRICS` against one input (one panel each), default marked.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The runs of :func:`envelope`.
+    key : str
+        The input varied.
+    unit : str
+        Its unit (axis label).
+    default : float
+        Its register value (a dotted vertical line).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from hbrake import metrics, plotting
+
+    fig, axes = plotting.new_figure(2, 2, sharex=True)
+    for n, (ax, (name, short)) in enumerate(zip(axes.flat, ENVELOPE_METRICS.items(), strict=True)):
+        ax.plot(table[key], table[name], marker="o", markersize=3)
+        ax.axvline(default, color="#555555", linestyle=":", label=f"default ({default:g} {unit})")
+        plotting.label_axes(ax, f"{key} ({unit})", f"{short} ({metrics.BY_NAME[name].unit})")
+        if n < 2:  # the lower row names the shared axis
+            ax.set_xlabel("")
+    axes.flat[0].legend(fontsize=7, loc="best")
+    return fig
