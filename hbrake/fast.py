@@ -223,6 +223,21 @@ def solve_batch(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5",
     return jax.vmap(one)(drive, y0, t0, t1, index, levels, atol)
 
 
+AUTO = "auto"
+"""Solver name that chooses by the drive's physics (:func:`solver_for`)."""
+
+
+def solver_for(drive: Drive, solver: str) -> str:
+    """``solver``, or for :data:`AUTO`: Kvaerno5 (implicit) when the drive has the FOC main
+    machine, whose synchronous current regulator puts poles near π f₁/5 (an explicit method
+    is then stability-bound: Tsit5 takes 19,513 steps on regen against Kvaerno5's 963), and
+    Tsit5 otherwise (the plug drive at rtol 1e-6: 197 steps in 22 ms against Kvaerno5's
+    1,633 in 190 ms, metrics within 0.0002 % of the reference; benchmarks/run.py)."""
+    if solver != AUTO:
+        return solver
+    return "kvaerno5" if drive.main is not None else "tsit5"
+
+
 def _slots(crossings) -> list:
     return list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
 
@@ -243,6 +258,7 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
         if isinstance(reply, BaseException):
             raise reply
         return reply
+    solver = solver_for(drive, solver)
     slots = _slots(crossings)
     args = (
         device(drive),
@@ -364,6 +380,7 @@ class _Batch:
     def _solve(self, requests: dict[int, tuple]) -> dict[int, tuple]:
         # Members that have finished repeat the first request with zero length.
         drive0, y00, t00, _, cr0 = next(iter(requests.values()))
+        solver = solver_for(drive0, self.solver)
         pad = (drive0, y00, t00, t00, cr0)
         rows = [requests.get(i, pad) for i in range(self.size)]
         treedef = jax.tree_util.tree_structure(device(drive0))
@@ -382,7 +399,7 @@ class _Batch:
         )
         max_steps = MAX_STEPS
         while True:
-            sol = solve_batch(*batch, solver=self.solver, max_steps=max_steps)
+            sol = solve_batch(*batch, solver=solver, max_steps=max_steps)
             if not bool(jax.numpy.any(sol.result == diffrax.RESULTS.max_steps_reached)):
                 break
             if max_steps >= MAX_STEPS_LIMIT:

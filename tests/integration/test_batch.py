@@ -83,3 +83,12 @@ def test_compiled_free_acceleration_equals_reference():
     t95, steps = fast.free_acceleration_time(p, 220.0, 0.95)
     assert steps > 0
     assert abs(t95 - t_ref) <= 5e-4 * t_ref  # the 0.05 %
+
+
+def test_auto_solver_follows_the_physics():
+    from hbrake.scenarios import build, resolve
+
+    assert fast.solver_for(build("plug", resolve("plug")), fast.AUTO) == "tsit5"
+    assert fast.solver_for(build("regen", resolve("regen")), fast.AUTO) == "kvaerno5"
+    res = run("plug", engine="diffrax", rtol=1e-6, solver=fast.AUTO)
+    assert _worst(res.metrics, run("plug").metrics)[0] <= REFERENCE
