@@ -35,6 +35,8 @@ EXPECTED = {
         "foc.coupling",
         "foc.omega_stop",
         "foc.t_after",
+        "foc.power_limit_braking",
+        "vehicle.slip_radius",
         "hybrid.aux_supply",
         "hybrid.engage_fraction",
         "hybrid.voltage_ratio",

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from hbrake._validate import ParameterError, finite_result, number, positive
 from hbrake.xp import namespace
@@ -49,6 +50,10 @@ class CurrentRegulatorGains:
         return cls(K_r=K_r, tau_r=tau_r, s_1=s_1)
 
 
+W_UNLIMITED = 1e30
+"""Base speed (rad/s) standing for "no power limit" (``P_max = inf``): beyond any speed."""
+
+
 @dataclass(frozen=True)
 class SpeedController:
     """Anti-windup PI speed controller (Fig. 3.10) on mechanical speed.
@@ -67,6 +72,10 @@ class SpeedController:
     """Torque limit (N·m)."""
     P_max: float
     """Power limit (W): ``|T*| <= P_max/|omega_m|`` above the base speed; ``inf``: no limit."""
+    power_limit_braking: bool = True
+    """Whether ``P_max`` also bounds the braking torque (else only ``T_max`` does)."""
+
+    STATIC: ClassVar = ("power_limit_braking",)
 
     def __post_init__(self):
         for field, low, low_open, unit in (
@@ -81,7 +90,9 @@ class SpeedController:
         object.__setattr__(self, "P_max", positive("P_max", self.P_max, "W", allow_inf=True))
 
     @classmethod
-    def from_bandwidth(cls, J: float, bandwidth: float, T_max: float, P_max: float) -> SpeedController:
+    def from_bandwidth(
+        cls, J: float, bandwidth: float, T_max: float, P_max: float, power_limit_braking: bool = True
+    ) -> SpeedController:
         """Critically damped pole placement on ``J dω/dt = T``: K_p = 2 w J, K_i = w² J, K_aw = K_i/K_p.
 
         ``J``, ``bandwidth`` and ``T_max`` must be finite positive numbers, ``P_max`` positive
@@ -96,13 +107,24 @@ class SpeedController:
         )
         if not K_p > 0.0:
             raise ParameterError(f"J = {J!r}, bandwidth = {bandwidth!r}: the gains underflow to 0")
-        return cls(K_p=K_p, K_i=K_i, K_aw=K_i / K_p, T_max=T_max, P_max=P_max)
+        return cls(
+            K_p=K_p,
+            K_i=K_i,
+            K_aw=K_i / K_p,
+            T_max=T_max,
+            P_max=P_max,
+            power_limit_braking=power_limit_braking,
+        )
 
     def torque_limit(self, omega_m):
-        """``min(T_max, P_max/|omega_m|)`` (N·m), eq. 2.15."""
+        """``min(T_max, P_max/|omega_m|)`` (N·m), eq. 2.15; ``P_max = inf`` gives ``T_max``.
+
+        Written so that no branch divides by a vanishing number (the compiled path
+        differentiates it): the speed is floored at the base speed ``P_max/T_max``.
+        """
         xp = namespace(omega_m)
-        w = xp.abs(omega_m)
-        return xp.minimum(self.T_max, self.P_max / xp.maximum(w, self.P_max / self.T_max))
+        P = xp.minimum(self.P_max, W_UNLIMITED * self.T_max)
+        return xp.minimum(self.T_max, P / xp.maximum(xp.abs(omega_m), P / self.T_max))
 
     def output(self, omega_cmd, omega_m, x_w, brake_limit=math.inf):
         """(T*, dx_w/dt): limited torque command and the integrator derivative.
@@ -115,7 +137,8 @@ class SpeedController:
         e = omega_cmd - omega_m
         T_u = self.K_p * e + x_w
         lim = self.torque_limit(omega_m)
-        T = xp.clip(T_u, -xp.minimum(lim, brake_limit), lim)
+        lim_brake = lim if self.power_limit_braking else self.T_max
+        T = xp.clip(T_u, -xp.minimum(lim_brake, brake_limit), lim)
         return T, self.K_i * e + self.K_aw * (T - T_u)
 
 

@@ -48,8 +48,8 @@ from hbrake.vehicle import thesis_table_i, vehicle_speed
 SCENARIOS = ("plug", "regen", "hybrid")
 SECTIONS = {
     "plug": ("plug", "machine_aux"),
-    "regen": ("foc", "machine_main"),
-    "hybrid": ("foc", "hybrid", "machine_main", "machine_aux"),
+    "regen": ("foc", "machine_main", "vehicle"),
+    "hybrid": ("foc", "hybrid", "machine_main", "machine_aux", "vehicle"),
 }
 FIELD_AT_REST = 0.01
 """``|omega_e|`` (rad/s) below which the field counts as standing still (slip undefined)."""
@@ -118,7 +118,11 @@ def _foc_machine(v: dict, J_total: float) -> FocMachine:
     return FocMachine(
         dq=DqModel(m),
         speed=SpeedController.from_bandwidth(
-            J_total, v["foc.speed_bandwidth"], v["foc.T_max"], v["foc.P_max"]
+            J_total,
+            v["foc.speed_bandwidth"],
+            v["foc.T_max"],
+            v["foc.P_max"],
+            v["foc.power_limit_braking"] == "on",
         ),
         regulator=CurrentRegulatorGains.from_pole_placement(m.L_T, v["foc.f_1"]),
         command=SpeedCommand(v["foc.omega_m_cmd"], v["foc.t_ramp"], v["foc.t_brake"], v["foc.decel_cmd"]),
@@ -141,6 +145,8 @@ def build(scenario: str, v: dict) -> Drive:
             shaft=LoadShaft(m.J, v["plug.load_pu"] * m.T_b, m.P / 2.0),
         )
     veh = thesis_table_i()
+    if v["vehicle.slip_radius"] == "off":  # r_eff = r_w: the slip does not shrink the radius
+        veh = dataclasses.replace(veh, s_x=0.0)
     coupling = COUPLINGS[v["foc.coupling"]]
     pack_main = thesis_pack_main()
     battery_1 = Battery(BatteryModel(pack_main), coupling)
@@ -538,16 +544,25 @@ def run(
     *,
     rtol: float = 1e-8,
     engine: str = "scipy",
-    solver: str = "kvaerno5",
+    solver: str = "auto",
 ) -> Result:
     """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied.
 
-    ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``);
-    ``rtol``: relative tolerance, in (0, 1e-3].
+    ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``:
+    ``auto`` — Kvaerno5 with the FOC main machine, Tsit5 for the plug drive — or a name of
+    :data:`hbrake.fast.SOLVERS`, optionally with the suffix ``-pid``); ``rtol``: relative
+    tolerance, in (0, 1e-3].
     """
     rtol = number("rtol", rtol, 0.0, 1e-3, low_open=True)
     if engine not in ENGINES:
         raise ParameterError(f"engine = {engine!r} is not allowed: one of {', '.join(ENGINES)}")
+    if engine == "diffrax" and solver != "auto":
+        from hbrake.fast import SOLVERS
+
+        if solver.removesuffix("-pid") not in SOLVERS:
+            raise ParameterError(
+                f"solver = {solver!r} is not allowed: auto or one of {', '.join(SOLVERS)} (optionally -pid)"
+            )
     v = resolve(scenario, overrides)
     drive = build(scenario, v)
     prefix = "plug" if scenario == "plug" else "foc"

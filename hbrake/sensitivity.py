@@ -1135,7 +1135,7 @@ def envelope(
 
     Returns
     -------
-    (pandas.DataFrame, pandas.DataFrame)
+    tuple of pandas.DataFrame
         One row per value (the input and :data:`ENVELOPE_METRICS`), and the envelope: for
         each metric the ``worst`` (largest magnitude), ``best`` (smallest), the ``default``
         (the input at its register value) and the input values where worst and best occur.

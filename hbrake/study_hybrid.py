@@ -63,25 +63,17 @@ _PHASE_KEYS = ("R", "H", "R0", "H0")
 
 @dataclass(frozen=True)
 class Runs:
-    """The chapter's four runs, keyed ``R``, ``H``, ``R0``, ``H0``.
-
-    Attributes
-    ----------
-    res : dict
-        Key to ``Result``.
-    f : dict
-        Key to ``Result.frame``; the hybrid frame with the machines' shares of the battery
-        current (:func:`with_current_shares`).
-    m : dict
-        Key to ``Result.metrics``.
-    b : dict
-        Key to the braking window of ``f`` (:func:`hbrake.book_values.braking_window`).
-    """
+    """The chapter's four runs, keyed ``R``, ``H``, ``R0``, ``H0``."""
 
     res: dict
+    """Key to ``Result``."""
     f: dict
+    """Key to ``Result.frame``; the hybrid frame with the machines' shares of the battery
+    current (:func:`with_current_shares`)."""
     m: dict
+    """Key to ``Result.metrics``."""
     b: dict
+    """Key to the braking window of ``f`` (:func:`hbrake.book_values.braking_window`)."""
 
     @property
     def t_b(self) -> float:

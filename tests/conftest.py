@@ -20,6 +20,8 @@ VARIANTS = {
     "hybrid_aux_pack": {"hybrid.aux_supply": "pack"},
     "hybrid_late_engage": {"hybrid.engage_fraction": "0.5"},
     "plug_switch_angle_90": {"plug.switch_angle_deg": "90"},
+    "hybrid_no_power_limit_braking": {"foc.power_limit_braking": "off"},
+    "regen_no_slip_radius": {"vehicle.slip_radius": "off"},
 }
 """Every scenario and variant the invariant suite runs: name -> overrides."""
 

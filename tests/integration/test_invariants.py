@@ -20,6 +20,15 @@ from hbrake import metrics
 from hbrake.scenarios import build, resolve, run
 
 LEDGER = 1e-6
+DEFAULT_PROFILE = (
+    "regen",
+    "hybrid",
+    "regen_thesis_coupling",
+    "hybrid_thesis_coupling",
+    "regen@diffrax",
+    "hybrid@diffrax",
+)
+"""Cases in which the drive follows the speed command up to the brake: braking starts there."""
 CASES = sorted(VARIANTS) + ["plug@diffrax", "regen@diffrax", "hybrid@diffrax"]
 _compiled: dict = {}
 
@@ -60,7 +69,14 @@ def test_speed_falls_monotonically_to_the_cut(case):
         assert np.all(np.maximum(T[:-1], T[1:])[rising] > 0.0)
         assert np.max(w) <= w[0] + 0.1
     else:
-        assert not rising.any()
+        # Braking begins when the falling command meets the speed: at the brake command when
+        # the drive followed the command up to it; later when it could not (a heavier vehicle
+        # seen at the shaft: the speed loop still accelerates toward the command).
+        T = brk.T_e_total_Nm.to_numpy()
+        start = int(np.argmax(T < 0.0))
+        assert not rising[start:].any()
+        if case in DEFAULT_PROFILE:
+            assert brk.time_s.iloc[start] - res.metrics["t_brake_s"] <= 0.01
     w_cut = 0.0 if _scenario(case) == "plug" else res.parameters["foc.omega_stop"]
     assert w[-1] == pytest.approx(w_cut, abs=1e-6)
     assert (res.frame.omega_m_rad_s >= -1e-6).all()
