@@ -23,7 +23,7 @@ from hbrake import components as c
 from hbrake.battery import BatteryModel
 from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive
-from hbrake.machine import DqModel
+from hbrake.machine import DqModel, fixed_supply_rates
 
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_platforms", "cpu")
@@ -492,18 +492,16 @@ def _run_chunk(scenario: str, overrides: list, rtol: float, solver: str, size: i
 
 def _free_rates(t, y, args):
     m, v_qs, v_ds, omega_e, J = args
-    F_qs, F_ds, F_qr, F_dr, w_r = y[0], y[1], y[2], y[3], y[4]
-    F_m = m.mutual(F_qs, F_ds, F_qr, F_dr)
-    i_qs, i_ds, _, _ = m.currents(F_qs, F_ds, F_qr, F_dr, F_m)
-    dF = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r, F_m=F_m)
-    dw = m.speed_derivative(m.torque(F_qs, F_ds, i_qs, i_ds), 0.0, J)
+    F_qs, F_ds, F_qr, F_dr, w_r = y
+    dF, dw, _, _ = fixed_supply_rates(m, v_qs, v_ds, omega_e, 0.0, J, F_qs, F_ds, F_qr, F_dr, w_r)
     return jax.numpy.stack([*dF, dw])
 
 
 @jax.jit(static_argnames=("solver",))
 def _free_acceleration(m, v_qs, v_ds, omega_e, J, level, t_end, rtol, solver="tsit5"):
     def reached(t, y, args, **kwargs):
-        return y[4] - level
+        *_, w_r = y
+        return w_r - level
 
     return diffrax.diffeqsolve(
         diffrax.ODETerm(_free_rates),

@@ -435,6 +435,33 @@ def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float |
 # --- direct simulation at a fixed supply (free acceleration, locked rotor) -------------
 
 
+def fixed_supply_rates(m: DqModel, v_qs, v_ds, omega_e, T_L, J, F_qs, F_ds, F_qr, F_dr, omega_r):
+    """Rates of eqs 2.46–2.50 at a fixed supply: ``(dF/dt, domega_r/dt, P_in, p_cu)``.
+
+    Parameters
+    ----------
+    m : DqModel
+        The machine.
+    v_qs, v_ds, omega_e : float
+        The dq voltages (V) and the frame speed (rad/s).
+    T_L, J : float
+        Load torque (N·m) and inertia (kg·m²).
+    F_qs, F_ds, F_qr, F_dr, omega_r
+        The states: flux linkages per second (V) and rotor electrical speed (rad/s).
+
+    Returns
+    -------
+    tuple
+        The four flux rates, the speed rate, the input power 3/2 (v_qs i_qs + v_ds i_ds) and
+        the copper losses (W); any array namespace (plain arithmetic).
+    """
+    F_m = m.mutual(F_qs, F_ds, F_qr, F_dr)
+    i_qs, i_ds, i_qr, i_dr = m.currents(F_qs, F_ds, F_qr, F_dr, F_m)
+    dF = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, omega_r, F_m=F_m)
+    dw = m.speed_derivative(m.torque(F_qs, F_ds, i_qs, i_ds), T_L, J)
+    return dF, dw, 1.5 * (v_qs * i_qs + v_ds * i_ds), m.copper_loss(i_qs, i_ds, i_qr, i_dr)
+
+
 def simulate_fixed_supply(
     p: InductionMachineParameters,
     v_qs: float,
@@ -466,19 +493,8 @@ def simulate_fixed_supply(
         F_qs, F_ds, F_qr, F_dr, w_r, _, _ = y
         if locked_omega_r is not None:
             w_r = locked_omega_r
-        i_qs, i_ds, i_qr, i_dr = m.currents(F_qs, F_ds, F_qr, F_dr)
-        dF = m.flux_derivatives(F_qs, F_ds, F_qr, F_dr, v_qs, v_ds, omega_e, w_r)
-        dw = (
-            0.0
-            if locked_omega_r is not None
-            else m.speed_derivative(m.torque(F_qs, F_ds, i_qs, i_ds), T_L, J)
-        )
-        return (
-            *dF,
-            dw,
-            1.5 * (v_qs * i_qs + v_ds * i_ds),
-            m.copper_loss(i_qs, i_ds, i_qr, i_dr),
-        )
+        dF, dw, P_in, p_cu = fixed_supply_rates(m, v_qs, v_ds, omega_e, T_L, J, F_qs, F_ds, F_qr, F_dr, w_r)
+        return (*dF, 0.0 if locked_omega_r is not None else dw, P_in, p_cu)
 
     if y0 is None:
         y0 = (0.0, 0.0, 0.0, 0.0, locked_omega_r or 0.0, 0.0, 0.0)
