@@ -381,7 +381,8 @@ def _cmd_run(args) -> int:
     if args.json:
         _print(_dumps(run_document(res, overrides)))
     elif args.csv != "-":
-        _print("\n".join(f"{k:32s} {_text(v)}" for k, v in res.metrics.items()))
+        width = max(map(len, res.metrics))
+        _print("\n".join(f"{k:{width}s} {_text(v)}" for k, v in res.metrics.items()))
     return EXIT_OK
 
 
