@@ -209,28 +209,31 @@ class Drive:
                     out.update({f"v_batt_{n}": b.V, f"i_batt_{n}": b.i, f"margin_{n}": b.margin})
         return (xp.stack(dy) if xp is not np else dy), out
 
-    def domain_margin(self, t, y):
-        """Smallest relative distance to the §2.4 limits of the batteries (< 0: outside).
+    def battery_margins(self, out: dict[str, Any], y, n: int) -> dict[str, Any]:
+        """Relative distances of battery ``n`` to the §2.4 limits (each < 0 outside).
 
-        The limits: ``0 ≤ it < Q``, ``0 ≤ V ≤ 2 E_0`` and a deliverable demand (margin ≥ 0).
+        ``it_low``, ``it_high``: ``0 ≤ it < Q``; ``V_low``, ``V_high``: ``0 ≤ V ≤ 2 E_0``;
+        ``deliver``: the demand is deliverable. ``out`` are :meth:`evaluate`'s outputs at ``y``.
         """
+        b = getattr(self, f"battery_{n}").model
+        it, V = self.part_state(f"battery_{n}", y).it, out[f"v_batt_{n}"]
+        return {
+            "it_low": it / b.Q,
+            "it_high": 1.0 - it / b.Q,
+            "V_low": V / b.V_max,
+            "V_high": 1.0 - V / b.V_max,
+            "deliver": out[f"margin_{n}"] / (b.V_max * b.V_max),
+        }
+
+    def domain_margin(self, t, y):
+        """Smallest of :meth:`battery_margins` over the batteries (< 0: outside the domain)."""
         xp = namespace(t, next(iter(y)))
         _, out = self.evaluate(t, y)
         worst = None
         for n in (1, 2):
-            battery = getattr(self, f"battery_{n}")
-            if battery is None:
+            if getattr(self, f"battery_{n}") is None:
                 continue
-            b = battery.model
-            it = self.part_state(f"battery_{n}", y).it
-            V = out[f"v_batt_{n}"]
-            for margin in (
-                it / b.Q,
-                1.0 - it / b.Q,
-                V / b.V_max,
-                1.0 - V / b.V_max,
-                out[f"margin_{n}"] / (b.V_max * b.V_max),
-            ):
+            for margin in self.battery_margins(out, y, n).values():
                 worst = margin if worst is None else xp.minimum(worst, margin)
         return worst
 

@@ -101,30 +101,6 @@ def device(drive: Drive) -> Drive:
     return jax.tree_util.tree_map(np.float64, drive)
 
 
-@jax.jit
-def _rates(t, y, drive: Drive):
-    return drive.evaluate(t, y, outputs=False)[0]
-
-
-@jax.jit
-def _margin(t, y, drive: Drive):
-    return drive.domain_margin(t, y)
-
-
-def numpy_functions(drive: Drive):
-    """``(f, g)``: the compiled right-hand side ``f(t, y) -> ndarray`` of ``drive`` and its
-    domain margin ``g(t, y) -> float`` (:meth:`~hbrake.drive.Drive.domain_margin`), for scipy."""
-    d = device(drive)
-
-    def f(t, y):
-        return np.asarray(_rates(t, y, d))
-
-    def g(t, y):
-        return float(_margin(t, y, d))
-
-    return f, g
-
-
 # --- the compiled integration (diffrax) ----------------------------------------------
 
 import diffrax  # noqa: E402

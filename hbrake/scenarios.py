@@ -372,7 +372,7 @@ def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
     shaft = drive.part_state("shaft", Y)
     w_r = shaft.omega_r
     w_m = w_r / drive.pole_pairs
-    veh = getattr(drive.shaft, "vehicle", None)
+    veh = drive.vehicle
     has_main, has_aux = drive.main is not None, drive.aux is not None
     nan = np.full(t.size, np.nan)
 
@@ -459,7 +459,7 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
     if drive.aux is None:
         for col in ("T_e_aux_Nm", "i_qs_aux_A", "i_ds_aux_A", "i_s_aux_A", "p_in_aux_W"):
             df[col] = np.nan
-    if getattr(drive.shaft, "vehicle", None) is None:
+    if drive.vehicle is None:
         df["vehicle_speed_m_s"] = np.nan
     return df
 

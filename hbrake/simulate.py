@@ -168,7 +168,7 @@ def state_text(drive: Drive, y) -> str:
     return ", ".join(f"{n} = {y[lay.index(n)]:.6g}" for n in names if n in lay.names)
 
 
-LIMITS = {
+LIMITS = {  # keyed as Drive.battery_margins
     "it_low": "the extracted charge it fell below 0 (SOC above 100 %)",
     "it_high": "the battery is empty (it reached Q)",
     "V_low": "the terminal voltage fell to 0 V",
@@ -184,19 +184,6 @@ BOUNDARY = 1e-6
 """Relative distance to a limit at which a run that ended on it counts as having left it."""
 
 
-def _margins(drive: Drive, out: dict, y, n: int) -> dict[str, np.ndarray]:
-    battery = getattr(drive, f"battery_{n}")
-    b = battery.model
-    it, V = drive.part_state(f"battery_{n}", y).it, out[f"v_batt_{n}"]
-    return {
-        "it_low": it / b.Q,
-        "it_high": 1.0 - it / b.Q,
-        "V_low": V / b.V_max,
-        "V_high": 1.0 - V / b.V_max,
-        "deliver": out[f"margin_{n}"] / b.V_max**2,
-    }
-
-
 def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool = False) -> None:
     """Raise :class:`~hbrake.drive.SimulationError` at the first accepted step outside the §2.4 limits.
 
@@ -208,7 +195,7 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
     for n in (1, 2):
         if getattr(drive, f"battery_{n}") is None:
             continue
-        margins = _margins(drive, out, y, n)
+        margins = drive.battery_margins(out, y, n)
         worst = np.min(np.vstack([np.broadcast_to(m, t.shape) for m in margins.values()]), axis=0)
         bad = np.flatnonzero(worst < threshold)
         if bad.size:
