@@ -34,10 +34,19 @@ def scenario_of(variant: str) -> str:
 _cache: dict = {}
 
 
+COMPILED_RTOL = 1e-6
+"""Tolerance of the compiled-path cases ``SCENARIO@diffrax``."""
+
+
 def simulated(variant: str):
-    """The result of ``variant`` (simulated once per session)."""
+    """The result of ``variant`` (a name of :data:`VARIANTS`, or ``SCENARIO@diffrax`` for the
+    scenario's defaults on the compiled path), simulated once per session."""
     if variant not in _cache:
-        _cache[variant] = run(scenario_of(variant), VARIANTS[variant])
+        if variant.endswith("@diffrax"):
+            scenario = variant.removesuffix("@diffrax")
+            _cache[variant] = run(scenario, engine="diffrax", rtol=COMPILED_RTOL)
+        else:
+            _cache[variant] = run(scenario_of(variant), VARIANTS[variant])
     return _cache[variant]
 
 

@@ -51,10 +51,10 @@ COMPILED_RTOL = 1e-3
 
 @pytest.mark.parametrize("scenario", ["plug", "regen", "hybrid"])
 def test_compiled_path_equals_baseline(scenario):
-    from test_invariants import result
+    from conftest import simulated
 
     stored = BASELINE[scenario]["metrics"]
-    ours = json.loads(result(f"{scenario}@diffrax").to_json())
+    ours = json.loads(simulated(f"{scenario}@diffrax").to_json())
     bad = {}
     for name, old in stored.items():
         if metrics.BY_NAME[name].kind == "numerics" or old is None:

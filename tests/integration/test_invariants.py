@@ -30,16 +30,7 @@ DEFAULT_PROFILE = (
 )
 """Cases in which the drive follows the speed command up to the brake: braking starts there."""
 CASES = sorted(VARIANTS) + ["plug@diffrax", "regen@diffrax", "hybrid@diffrax"]
-_compiled: dict = {}
-
-
-def result(case: str):
-    """The result of a case (``NAME`` of VARIANTS, or ``SCENARIO@diffrax``)."""
-    if "@" not in case:
-        return simulated(case)
-    if case not in _compiled:
-        _compiled[case] = run(case.split("@")[0], engine="diffrax", rtol=1e-6)
-    return _compiled[case]
+result = simulated
 
 
 def _braking(res):
