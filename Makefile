@@ -112,9 +112,11 @@ benchmark: $(VENV)/.installed
 clean:
 	rm -rf _build
 
-# The stored sweeps of the robustness chapter (book/robustness.ipynb): Morris per scenario, Sobol'
-# (plug, regen) and the claims table over the plausible space, under data/sweeps/ with manifests
-# (hbrake.robustness.main; measured time in the README). Not part of `make test`.
+# The stored sweeps of the robustness chapter (book/robustness.ipynb): Morris and Sobol' per
+# scenario, the claims table over the plausible space (hbrake.robustness.main), then the
+# calibration on them (hbrake.calibration.main), under data/sweeps/ with manifests; measured
+# time in the README. Not part of `make test`.
 .PHONY: sweeps
 sweeps: $(VENV)/.installed
 	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.robustness --out data/sweeps
+	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.calibration --out data/sweeps

@@ -107,6 +107,11 @@ def routes() -> None:
     )
 
 
+FREE_ACCELERATION_V = (220.0, 220.0 * math.sqrt(2.0 / 3.0))
+"""q-axis voltages of the free acceleration: §2.3.2's 220 V, and 179.6 V (220 V line-line rms
+as a phase peak, rated flux), the speed issue's case (t95 = 0.334 s)."""
+
+
 def free_acceleration() -> None:
     from scipy.optimize import brentq
 
@@ -115,37 +120,38 @@ def free_acceleration() -> None:
     p = thesis_table_iii()
     target = 0.95 * p.omega_b
 
-    def scipy_t95(rtol):
-        sol = simulate_fixed_supply(p, 220.0, 0.0, p.omega_b, 1.0, rtol=rtol, atol=rtol)
+    def scipy_t95(v, rtol):
+        sol = simulate_fixed_supply(p, v, 0.0, p.omega_b, 1.0, rtol=rtol, atol=rtol)
         k = int(np.argmax(sol.y[4] >= target))
         return brentq(lambda s: sol.sol(s)[4] - target, sol.t[k - 1], sol.t[k], xtol=1e-13), sol.nfev
 
-    truth, _ = scipy_t95(1e-11)
-    print(f"\nfree acceleration, 3 hp, t95 (truth: DOP853 at rtol 1e-11) = {truth:.6f} s")
-    times = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        t95, nfev = scipy_t95(1e-6)
-        times.append(time.perf_counter() - t0)
-    ref = min(times)
-    print(
-        f"  scipy DOP853 rtol 1e-6     best of 5 {1e3 * ref:8.3f} ms  {nfev:5d} evals  "
-        f"t95 error {100 * abs(t95 - truth) / truth:.5f} %"
-    )
-    for solver in ("tsit5", "dopri5", "dopri8"):
-        t0 = time.perf_counter()
-        fast.free_acceleration_time(p, 220.0, 0.95, solver=solver)
-        first = time.perf_counter() - t0
+    for v in FREE_ACCELERATION_V:
+        truth, _ = scipy_t95(v, 1e-11)
+        print(f"\nfree acceleration, 3 hp, v_qs {v:.1f} V, t95 (truth: DOP853 at rtol 1e-11) = {truth:.6f} s")
         times = []
         for _ in range(5):
             t0 = time.perf_counter()
-            t95, steps = fast.free_acceleration_time(p, 220.0, 0.95, solver=solver)
+            t95, nfev = scipy_t95(v, 1e-6)
             times.append(time.perf_counter() - t0)
+        ref = min(times)
         print(
-            f"  diffrax {solver:7s} rtol 1e-6 best of 5 {1e3 * min(times):8.3f} ms  {steps:5d} steps "
-            f"t95 error {100 * abs(t95 - truth) / truth:.5f} %  first {first:.2f} s  "
-            f"vs ref {min(times) / ref:.3f}"
+            f"  scipy DOP853 rtol 1e-6     best of 5 {1e3 * ref:8.3f} ms  {nfev:5d} evals  "
+            f"t95 error {100 * abs(t95 - truth) / truth:.5f} %"
         )
+        for solver in ("tsit5", "dopri5", "dopri8"):
+            t0 = time.perf_counter()
+            fast.free_acceleration_time(p, v, 0.95, solver=solver)
+            first = time.perf_counter() - t0
+            times = []
+            for _ in range(5):
+                t0 = time.perf_counter()
+                t95, steps = fast.free_acceleration_time(p, v, 0.95, solver=solver)
+                times.append(time.perf_counter() - t0)
+            print(
+                f"  diffrax {solver:7s} rtol 1e-6 best of 5 {1e3 * min(times):8.3f} ms  {steps:5d} steps "
+                f"t95 error {100 * abs(t95 - truth) / truth:.5f} %  first {first:.2f} s  "
+                f"vs ref {min(times) / ref:.3f}"
+            )
 
 
 def batch() -> None:

@@ -343,10 +343,10 @@ def _no_csv_with_json(args) -> None:
         )
 
 
-def run_document(res, overrides: dict | None = None) -> dict:
+def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> dict:
     """The JSON object of ``hbrake run --json``.
 
-    Keys: ``hbrake`` (the version), ``scenario``, ``inputs`` (every resolved input,
+    Keys: ``hbrake`` (the version), ``scenario``, ``engine``, ``inputs`` (every resolved input,
     ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the ``--set`` values as
     parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
     :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
@@ -362,6 +362,7 @@ def run_document(res, overrides: dict | None = None) -> dict:
     return {
         "hbrake": version(),
         "scenario": res.scenario,
+        "engine": engine,
         "inputs": dict(res.parameters),
         "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
         "overrides": {k: res.parameters[k] for k in overrides or {}},
@@ -375,14 +376,14 @@ def _cmd_run(args) -> int:
     overrides = _overrides(args.scenario, args.set)
     target = _Output.open("--csv", args.csv) if args.csv is not None else None
     try:
-        res = run(args.scenario, overrides)
+        res = run(args.scenario, overrides, engine=args.engine)
         if target is not None:
             target.write_frame(res.frame)
     finally:
         if target is not None:
             target.discard()
     if args.json:
-        _print(_dumps(run_document(res, overrides)))
+        _print(_dumps(run_document(res, overrides, args.engine)))
     elif args.csv != "-":
         width = max(map(len, res.metrics))
         _print("\n".join(f"{k:{width}s} {_text(v)}" for k, v in res.metrics.items()))
@@ -396,8 +397,27 @@ def _cmd_params(args) -> int:
             f"{name:28s} {e.value!s:>10} {e.unit:10s} {e.kind:10s} allowed {e.allowed:24s} {e.source}"
         )
         lines.append(f"{'':4s}reason: {_one_line(e.reason)}")
+        lines.append(f"{'':4s}sweep: {sweep_text(e)}")
     _print("\n".join(lines))
     return EXIT_OK
+
+
+def sweep_text(e) -> str:
+    """How ``hbrake sweep`` treats a register entry: held, or varied over its allowed range
+    (``--space register``) or its plausible range or choices (``--space plausible``, where
+    one value is held), with the choices reported beside the plausible ones."""
+    if e.kind != "assumption":
+        return "held as stated (thesis input; varied only when named with --vary)"
+    if not e.sweep:
+        return "not varied (output window, sweep = false)"
+    if e.choices:
+        single, plaus = len(e.plausible_choices) == 1, ", ".join(e.plausible_choices)
+    else:
+        lo, hi = e.plausible_range
+        single, plaus = lo == hi, f"{lo:g}" if lo == hi else f"[{lo:g}, {hi:g}]"
+    held = " (one value: held)" if single else ""
+    beside = f"; beside it (contrary): {', '.join(e.contrary)}" if e.contrary else ""
+    return f"varied (--space register: {e.allowed}; --space plausible: {plaus}{held}){beside}"
 
 
 COMPARE_COLUMNS = [
@@ -656,6 +676,8 @@ def _set_arg(p: argparse.ArgumentParser) -> None:
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
+    from hbrake.simulate import ENGINES
+
     raw = argparse.RawDescriptionHelpFormatter
     p = _Parser(
         prog="hbrake",
@@ -682,6 +704,13 @@ def parser() -> argparse.ArgumentParser:
         "--json",
         action="store_true",
         help="print one JSON object: version, scenario, resolved inputs, metrics and their units",
+    )
+    r.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="scipy",
+        help="scipy (the reference, default) or diffrax (compiled; the first run compiles, later "
+        "ones read the disk cache)",
     )
     r.set_defaults(func=_cmd_run)
     q = sub.add_parser(

@@ -321,7 +321,7 @@ def influential(table: pd.DataFrame, metrics: list[str], share_of_max: float = 0
     return sorted((k for k, v in best.items() if v >= share_of_max), key=lambda k: (-best[k], k))
 
 
-# --- calibration by search over the stored samples ------------------------------------------
+# --- residuals against the thesis (hbrake.calibration) -------------------------------------
 
 
 def residual(reading: str, thesis_value: float, ours: float, tol: float, unit: str) -> float:
@@ -352,65 +352,6 @@ def residuals(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
         ours = frame[f"ours:{i}"].to_numpy(float)
         out[i] = [residual(r.reading, r.thesis, x, r.tolerance, r.unit) for x in ours]
     return pd.DataFrame(out, index=frame.index)
-
-
-def calibrate(frame: pd.DataFrame, defaults: pd.DataFrame) -> dict:
-    """The plausible sample closest to the thesis on the *fit* rows, judged on the others.
-
-    A search over the stored Latin hypercube of the plausible space (not an optimiser): the
-    score is the root mean square of :func:`residual` over a half of the compared substantive
-    rows (:func:`split_rows`, fixed before looking at the fit). Returns the best sample, its
-    fit and judge scores, the defaults' scores, how many samples keep every compared row
-    within its tolerance, and the claims at the best sample.
-    """
-    plaus = frame[(frame["space"] == PLAUSIBLE) & (frame["status"] == "ok")]
-    res = residuals(plaus, defaults)
-    fit, judge = split_rows(defaults)
-
-    def rms(x: pd.DataFrame) -> pd.Series:
-        return np.sqrt((x**2).mean(axis=1))
-
-    score_fit, score_judge = rms(res[fit]), rms(res[judge])
-    best = int(score_fit.idxmin())
-    d0 = residuals(
-        pd.DataFrame([{f"ours:{i}": v for i, v in zip(defaults.id, defaults.ours, strict=True)}]), defaults
-    )
-    within = (res.abs() <= 1.0).all(axis=1)
-    order = np.argsort(score_fit.to_numpy())
-    return {
-        "fit": fit,
-        "judge": judge,
-        "best": best,
-        "best_fit": float(score_fit[best]),
-        "best_judge": float(score_judge[best]),
-        "default_fit": float(rms(d0[fit]).iloc[0]),
-        "default_judge": float(rms(d0[judge]).iloc[0]),
-        "judge_rank_of_best": int((score_judge < score_judge[best]).sum()) + 1,
-        "top5_judge": [float(score_judge.iloc[k]) for k in order[:5]],
-        "n_within_all": int(within.sum()),
-        "n_samples": int(len(res)),
-        "max_within_rows": int((res.abs() <= 1.0).sum(axis=1).max()),
-        "n_rows": int(res.shape[1]),
-        "inputs": {
-            f["name"]: frame.at[best, f["name"]] for f in frame.attrs.get("manifest", {}).get("factors", [])
-        },
-        "claims": [frame.at[best, c] for c in frame.columns if c.startswith("claim:")],
-        "residuals": res.loc[best],
-    }
-
-
-def calibration_table(cal: dict, defaults: pd.DataFrame) -> pd.DataFrame:
-    """Residuals (tolerance units) of every compared substantive row at the defaults and at
-    :func:`calibrate`'s best sample, with the half (fit/judge) each row belongs to."""
-    point = pd.DataFrame([{f"ours:{i}": v for i, v in zip(defaults["id"], defaults["ours"], strict=True)}])
-    d0 = residuals(point, defaults).iloc[0]
-    return pd.DataFrame(
-        {
-            "half": ["fit" if i in cal["fit"] else "judge" for i in d0.index],
-            "at the defaults": d0.round(2),
-            "at the best sample": cal["residuals"].round(2),
-        }
-    )
 
 
 # --- tables for the book -----------------------------------------------------------------
@@ -520,14 +461,22 @@ def _input_panels(table: pd.DataFrame, metrics: list[str], panel_width: float, r
     return fig, np.atleast_1d(axes), inputs, np.arange(len(inputs))
 
 
-def _finish_panels(fig, axes, inputs: list[str], y, title: str, legend_size: float):
-    """The inputs as tick labels (top first), the legend in the last panel, the title."""
+def _finish_panels(fig, axes, inputs: list[str], y, title: str):
+    """The inputs as tick labels (top first), one legend above the panels (clear of the
+    data, at the book's legend size), the title."""
+    from hbrake.plotting import LEGEND_MIN_PT
+
     axes[0].set_yticks(y, inputs, fontsize=8)
     axes[0].invert_yaxis()
-    axes[-1].legend(loc="lower right", fontsize=legend_size)
+    handles, labels = axes[-1].get_legend_handles_labels()
+    top = 1.0 - 0.45 / fig.get_figheight()
+    fig.legend(
+        handles, labels, loc="upper center", ncol=len(labels), fontsize=LEGEND_MIN_PT + 1, frameon=False
+    )
     if title:
-        fig.suptitle(title)
-    fig.tight_layout()
+        fig.suptitle(title, y=top)
+        top -= 0.3 / fig.get_figheight()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, top))
     return fig
 
 
@@ -547,7 +496,7 @@ def plot_morris(table: pd.DataFrame, metrics: list[str], title: str = ""):
         )
         ax.set_xlabel("/ largest μ*")
         ax.grid(axis="x", alpha=0.3)
-    return _finish_panels(fig, axes, inputs, y, title, legend_size=8)
+    return _finish_panels(fig, axes, inputs, y, title)
 
 
 def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
@@ -586,7 +535,7 @@ def plot_sobol(table: pd.DataFrame, metrics: list[str], title: str = ""):
         ax.set_title(m, fontsize=9)
         ax.set_xlim(-0.1, 1.15)
         ax.grid(axis="x", alpha=0.3)
-    return _finish_panels(fig, axes, inputs, y, title, legend_size=7)
+    return _finish_panels(fig, axes, inputs, y, title)
 
 
 # --- make sweeps --------------------------------------------------------------------------
@@ -629,7 +578,7 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
     sweep._write_json(sweep.manifest_path(path), doc)
 
 
-MORRIS_R = {"plug": 12, "regen": 8, "hybrid": 4}
+MORRIS_R = {"plug": 12, "regen": 10, "hybrid": 8}
 """Morris trajectories per scenario (``make sweeps``)."""
 
 
@@ -639,11 +588,12 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m hbrake.robustness", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=SWEEPS_DIR)
-    ap.add_argument("--n", type=int, default=64, help="samples of the plausible space (claims)")
-    ap.add_argument("--contrary-n", type=int, default=12, help="samples per contrary choice")
+    ap.add_argument("--n", type=int, default=256, help="samples of the plausible space (claims)")
+    ap.add_argument("--contrary-n", type=int, default=24, help="samples per contrary choice")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=10)
-    ap.add_argument("--sobol-n", type=int, default=32, help="Saltelli base samples (plug and regen)")
+    ap.add_argument("--sobol-n", type=int, default=64, help="Saltelli base samples (plug, regen)")
+    ap.add_argument("--sobol-n-hybrid", type=int, default=32, help="Saltelli base samples (hybrid)")
     a = ap.parse_args(argv)
     a.out.mkdir(parents=True, exist_ok=True)
     rtol = 1e-6
@@ -654,7 +604,7 @@ def main(argv: list[str] | None = None) -> int:
             p.unlink(missing_ok=True)
         sweep.run(s, "morris", MORRIS_R[s], a.seed, out=out, workers=a.workers, rtol=rtol, space="plausible")
         print(f"morris {s}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
-    for s in ("plug", "regen"):
+    for s in SCENARIO_ORDER:
         mt = sweep.morris(sweep.load(a.out / f"morris_{s}.parquet"))
         keep = influential(mt, [m for m in HEADLINE if m in set(mt["metric"])])[:5]
         out = a.out / f"sobol_{s}.parquet"
@@ -663,7 +613,7 @@ def main(argv: list[str] | None = None) -> int:
         sweep.run(
             s,
             "saltelli",
-            a.sobol_n,
+            a.sobol_n_hybrid if s == "hybrid" else a.sobol_n,
             a.seed,
             vary=keep,
             out=out,

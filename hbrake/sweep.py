@@ -379,20 +379,53 @@ def _lost(args: tuple, exc: BaseException) -> list[dict]:
 
 @contextlib.contextmanager
 def _workers_ignore_ctrl_c():
-    """SIGINT ignored while the local workers start: they inherit it (through ``exec``), so
-    Ctrl-C at a terminal, which signals the whole process group, reaches only this process,
-    which then closes the cluster; the workers do not each print a traceback."""
+    """Ctrl-C deferred while the local workers start.
+
+    SIGINT is blocked in this thread, so the worker processes started meanwhile inherit the
+    blocked mask (through ``fork`` and ``exec``): Ctrl-C at a terminal, which signals the whole
+    process group, reaches only this process, which then closes the cluster, and the workers
+    do not each print a traceback. Here a SIGINT taken meanwhile (by another thread of this
+    process, or pending until the block is lifted) is only recorded, then raised as
+    ``KeyboardInterrupt`` once the start is over.
+    """
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    caught: list[int] = []
+    handler = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        signal.signal(signal.SIGINT, handler)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def local_cluster(workers: int):
+    """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
+    with Ctrl-C blocked (:func:`_workers_ignore_ctrl_c`)."""
+    from distributed import LocalCluster
+
+    cluster = None
+    try:
+        with _workers_ignore_ctrl_c():
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: the default 8787 may be taken
+                silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
+            )
+    except KeyboardInterrupt:  # pressed during the start: delivered as the block is lifted
+        if cluster is not None:
+            cluster.close()
+        raise
+    return cluster
 
 
 def _dask(
@@ -402,25 +435,18 @@ def _dask(
     scheduler: str | None,
     token: str,
 ) -> None:
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
-    cluster = None
-    if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise ParameterError(f"--scheduler {scheduler!r}: cannot connect: {_one_line(exc)}") from None
-    else:
-        with _workers_ignore_ctrl_c():
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",  # any free port: the default 8787 may be taken
-                silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
-            )
-        client = Client(cluster)
-    try:
+    cluster = client = None
+    try:  # the cluster is closed whatever happens once it exists (a Ctrl-C during its start too)
+        if scheduler is not None:
+            try:
+                client = Client(scheduler, timeout="20s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ParameterError(f"--scheduler {scheduler!r}: cannot connect: {_one_line(exc)}") from None
+        else:
+            cluster = local_cluster(workers)
+            client = Client(cluster)
         args_of, pending = {}, as_completed()
         for c, args in tasks:
             fut = client.submit(run_chunk, *args, key=f"hbrake-sweep-{token}-{c:06d}", pure=False)
@@ -435,7 +461,8 @@ def _dask(
             done(c, records)
             fut.release()
     finally:  # closing the client releases its futures: the scheduler forgets the tasks left
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
 

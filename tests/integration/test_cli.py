@@ -18,8 +18,10 @@ import pytest
 from hbrake import assumptions, cli
 from hbrake._validate import DATA_DIR
 from hbrake.drive import SimulationError
+from hbrake.metrics import REGISTRY
 
 HBRAKE = [sys.executable, "-m", "hbrake"]
+BY_NAME_KIND = {m.name: m.kind for m in REGISTRY}
 
 
 def _run(*args: str, **kw) -> subprocess.CompletedProcess:
@@ -265,8 +267,9 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
 
     assert cli.main(["run", "plug", "--set", "plug.R_ext=4", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert list(doc) == ["hbrake", "scenario", "inputs", "input_units", "overrides", "metrics", "units"]
-    assert doc["hbrake"] == cli.version() and doc["scenario"] == "plug"
+    keys = ["hbrake", "scenario", "engine", "inputs", "input_units", "overrides", "metrics", "units"]
+    assert list(doc) == keys
+    assert doc["hbrake"] == cli.version() and doc["scenario"] == "plug" and doc["engine"] == "scipy"
     assert doc["inputs"] == resolve("plug", {"plug.R_ext": "4"})
     assert doc["overrides"] == {"plug.R_ext": 4.0}
     assert set(doc["input_units"]) == set(doc["inputs"]) and doc["input_units"]["plug.R_ext"] == "ohm"
@@ -274,6 +277,21 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
     for name, u in doc["units"].items():
         m = BY_NAME[name]
         assert u == {"unit": m.unit, "meaning": m.meaning, "sign": m.sign}
+
+
+@pytest.mark.slow
+def test_run_on_the_compiled_engine_agrees_with_the_reference():
+    """``hbrake run plug --engine diffrax --json`` in a fresh process: within 0.1 % of scipy."""
+    docs = {}
+    for engine in ("scipy", "diffrax"):
+        out = _run("run", "plug", "--engine", engine, "--json")
+        assert out.returncode == 0, out.stderr
+        docs[engine] = json.loads(out.stdout)
+    assert docs["diffrax"]["engine"] == "diffrax"
+    for k, v in docs["scipy"]["metrics"].items():
+        w = docs["diffrax"]["metrics"][k]
+        if v is not None and BY_NAME_KIND.get(k) == "result":
+            assert w == pytest.approx(v, rel=1e-3, abs=1e-6), k
 
 
 def test_missing_values_print_null_in_text_as_in_json(capsys):
@@ -316,6 +334,9 @@ def test_params_shows_the_reason(capsys):
     for name, e in entries("hybrid").items():
         assert name in out
         assert f"reason: {' '.join(e.reason.split())}" in out
+        assert f"sweep: {cli.sweep_text(e)}" in out
+    assert "sweep: not varied (output window, sweep = false)" in out  # foc.t_after
+    assert "beside it (contrary): none" in out  # foc.regen_bound = none contradicts §3.3.1
 
 
 # --- compare --json | --csv -------------------------------------------------------------

@@ -277,3 +277,33 @@ def test_killed_worker_costs_only_its_samples(serial, external):
         SAME(out).drop(columns="chunk"), SAME(serial).drop(columns="chunk"), check_exact=True
     )
     assert (out.status == "ok").all() and set(out.worker) <= {"w1", "w2", "victim"}
+
+
+def _dies(*args):
+    """A task that kills the worker running it, every time."""
+    os._exit(1)
+
+
+@pytest.mark.slow
+def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tmp_path):
+    """After Dask's allowed failures the task's samples are rows ``failed`` with the cause; the
+    sweep completes (they are not lost, nor the sweep)."""
+    monkeypatch.setattr(sweep, "run_chunk", _dies)
+    out = sweep.run("plug", "lhs", 8, 3, workers=1, out=tmp_path / "d.parquet")
+    assert len(out) == 8 and (out.status == "failed").all()
+    assert out.cause.str.contains("KilledWorker").all(), out.cause.iloc[0]
+    doc = json.loads((tmp_path / "d.manifest.json").read_text())
+    assert doc["status"] == "complete" and doc["failed"] == 8
+
+
+def test_ctrl_c_while_the_local_workers_start_is_delivered_after_the_start():
+    """SIGINT is blocked, not ignored, during the start: the workers inherit the block, and
+    the signal reaches this process once the start is over."""
+    reached = False
+    with pytest.raises(KeyboardInterrupt), sweep._workers_ignore_ctrl_c():
+        os.kill(os.getpid(), signal.SIGINT)
+        status = subprocess.run(["cat", "/proc/self/status"], capture_output=True, text=True).stdout
+        reached = True
+    assert reached
+    blocked = int(next(ln.split()[1] for ln in status.splitlines() if ln.startswith("SigBlk:")), 16)
+    assert blocked & (1 << (signal.SIGINT - 1)), "a worker started in the block would not inherit it"
