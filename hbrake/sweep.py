@@ -406,14 +406,22 @@ def _workers_ignore_ctrl_c():
         raise KeyboardInterrupt
 
 
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+"""Dask configuration of the local workers. The statistical profiler (on by default: it samples
+the task thread's stack every 10 ms, for the dashboard) is off: measured on 160 hybrid samples
+on 2 workers, the time a sample takes fell from 1.265 to 1.182 s (serial: 1.120 s)."""
+
+
 def local_cluster(workers: int):
     """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
-    with Ctrl-C blocked (:func:`_workers_ignore_ctrl_c`)."""
+    with Ctrl-C blocked (:func:`_workers_ignore_ctrl_c`) and without the workers' statistical
+    profiler (:data:`WORKER_CONFIG`)."""
+    import dask
     from distributed import LocalCluster
 
     cluster = None
     try:
-        with _workers_ignore_ctrl_c():
+        with _workers_ignore_ctrl_c(), dask.config.set(WORKER_CONFIG):
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,

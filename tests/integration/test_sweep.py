@@ -307,3 +307,16 @@ def test_ctrl_c_while_the_local_workers_start_is_delivered_after_the_start():
     assert reached
     blocked = int(next(ln.split()[1] for ln in status.splitlines() if ln.startswith("SigBlk:")), 16)
     assert blocked & (1 << (signal.SIGINT - 1)), "a worker started in the block would not inherit it"
+
+
+def test_local_workers_run_without_the_statistical_profiler():
+    import dask
+    from distributed import Client
+
+    cluster = sweep.local_cluster(1)
+    try:
+        with Client(cluster) as client:
+            flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
+        assert set(flags.values()) == {False}
+    finally:
+        cluster.close()
