@@ -55,7 +55,7 @@ from scipy.optimize import least_squares
 
 from hbrake import assumptions, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import Factor
-from hbrake._validate import ParameterError
+from hbrake._validate import exit_with
 
 SHARE_OF_MAX = 0.1
 """Morris μ*, as a share of the largest for the metric, from which an input is fitted."""
@@ -677,8 +677,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except ParameterError as exc:
-        print(f"hbrake.calibration: {exc}", file=sys.stderr)
-        sys.exit(2)
+    exit_with(main, "hbrake.calibration")

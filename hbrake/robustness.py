@@ -42,7 +42,7 @@ import pandas as pd
 
 from hbrake import assumptions, scenarios, thesis
 from hbrake._sweep_design import Factor, factors, sample_table
-from hbrake._validate import ParameterError
+from hbrake._validate import exit_with
 
 SCENARIO_ORDER = ("plug", "regen", "hybrid")
 SWEEPS_DIR = Path(__file__).resolve().parent.parent / "data" / "sweeps"
@@ -638,8 +638,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except ParameterError as exc:
-        print(f"hbrake.robustness: {exc}", file=sys.stderr)
-        sys.exit(2)
+    exit_with(main, "hbrake.robustness")
