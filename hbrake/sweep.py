@@ -379,31 +379,23 @@ def _lost(args: tuple, exc: BaseException) -> list[dict]:
 
 @contextlib.contextmanager
 def _workers_ignore_ctrl_c():
-    """Ctrl-C deferred while the local workers start.
-
-    SIGINT is blocked in this thread, so the worker processes started meanwhile inherit the
-    blocked mask (through ``fork`` and ``exec``): Ctrl-C at a terminal, which signals the whole
-    process group, reaches only this process, which then closes the cluster, and the workers
-    do not each print a traceback. Here a SIGINT taken meanwhile (by another thread of this
-    process, or pending until the block is lifted) is only recorded, then raised as
-    ``KeyboardInterrupt`` once the start is over.
-    """
+    """SIGINT ignored while the local workers start: they inherit the disposition (through
+    ``exec``, from whichever thread of this process starts them), so Ctrl-C at a terminal, which
+    signals the whole process group, reaches only this process, which then closes the cluster,
+    and the workers do not each print a traceback. A Ctrl-C during the start itself (0.4–0.9 s
+    measured) is lost: blocking the signal instead would defer it, but the workers are started
+    by the cluster's event-loop thread, whose mask this thread cannot set."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    caught: list[int] = []
-    handler = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        signal.signal(signal.SIGINT, handler)
-    if caught:
-        raise KeyboardInterrupt
+        signal.signal(signal.SIGINT, previous)
 
 
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
@@ -414,7 +406,7 @@ on 2 workers, the time a sample takes fell from 1.265 to 1.182 s (serial: 1.120 
 
 def local_cluster(workers: int):
     """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
-    with Ctrl-C blocked (:func:`_workers_ignore_ctrl_c`) and without the workers' statistical
+    with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`) and without the workers' statistical
     profiler (:data:`WORKER_CONFIG`)."""
     import dask
     from distributed import LocalCluster
@@ -429,7 +421,7 @@ def local_cluster(workers: int):
                 dashboard_address=":0",  # any free port: the default 8787 may be taken
                 silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
             )
-    except KeyboardInterrupt:  # pressed during the start: delivered as the block is lifted
+    except BaseException:  # e.g. Ctrl-C just after the start: the workers are not left behind
         if cluster is not None:
             cluster.close()
         raise

@@ -25,6 +25,14 @@ ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
 SPEC = ("plug", "lhs", 24, 3)
 """The sweep compared across engines: 24 samples, 3 chunks."""
+AT_A_TERMINAL = [
+    sys.executable,
+    "-c",
+    "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+    "from hbrake.cli import main; sys.exit(main(sys.argv[1:]))",
+]
+"""``hbrake`` with Python's own Ctrl-C handler, as at a terminal, even when this test runs where
+SIGINT is ignored (a background job of a shell without job control passes SIG_IGN on)."""
 SAME = lambda f: f.drop(columns=["wall_s", "worker"])  # noqa: E731  (what must not depend on the engine)
 
 
@@ -150,7 +158,7 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
     journal = tmp_path / "r.parquet.journal"
     cmd = [sys.executable, "-m", "hbrake", "sweep", "plug", "--design", "lhs", "--n", "24", "--seed", "3"]
     proc = subprocess.Popen(
-        [*cmd, "--out", str(out), "--workers", workers],
+        [*AT_A_TERMINAL, *cmd[3:], "--out", str(out), "--workers", workers],
         env=_env(),
         stderr=subprocess.PIPE,
         text=True,
@@ -296,27 +304,17 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
     assert doc["status"] == "complete" and doc["failed"] == 8
 
 
-def test_ctrl_c_while_the_local_workers_start_is_delivered_after_the_start():
-    """SIGINT is blocked, not ignored, during the start: the workers inherit the block, and
-    the signal reaches this process once the start is over."""
-    reached = False
-    with pytest.raises(KeyboardInterrupt), sweep._workers_ignore_ctrl_c():
-        os.kill(os.getpid(), signal.SIGINT)
-        status = subprocess.run(["cat", "/proc/self/status"], capture_output=True, text=True).stdout
-        reached = True
-    assert reached
-    blocked = int(next(ln.split()[1] for ln in status.splitlines() if ln.startswith("SigBlk:")), 16)
-    assert blocked & (1 << (signal.SIGINT - 1)), "a worker started in the block would not inherit it"
-
-
-def test_local_workers_run_without_the_statistical_profiler():
+def test_local_workers_ignore_ctrl_c_and_run_without_the_statistical_profiler():
     import dask
     from distributed import Client
 
+    before = signal.getsignal(signal.SIGINT)
     cluster = sweep.local_cluster(1)
     try:
         with Client(cluster) as client:
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
-        assert set(flags.values()) == {False}
+            ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+        assert set(flags.values()) == {False} and set(ignored.values()) == {True}
     finally:
         cluster.close()
+    assert signal.getsignal(signal.SIGINT) is before  # this process: restored
