@@ -19,7 +19,10 @@ names.
 from __future__ import annotations
 
 import math
+import multiprocessing
+import os
 from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -129,6 +132,10 @@ def _key(scenario: str, overrides: Mapping[str, Any] | None) -> tuple:
     return scenario, tuple(sorted(ov.items()))
 
 
+WORKERS = min(2, os.cpu_count() or 1)
+"""Processes of :meth:`Runs.prefetch` (the book's sensitivity study runs about 100 scenarios)."""
+
+
 class Runs:
     """Cache of :func:`hbrake.scenarios.run` results.
 
@@ -186,8 +193,35 @@ class Runs:
             self._failed[k] = f"{type(exc).__name__}: {exc}"
             return None, self._failed[k]
 
+    def prefetch(self, requests: Iterable[tuple[str, Mapping[str, Any]]], workers: int | None = None) -> None:
+        """Run the ``(scenario, overrides)`` not yet cached, ``workers`` at a time (separate
+        processes, :data:`WORKERS` by default; 0 or 1: here), and cache them as :meth:`result`
+        and :meth:`metrics` would."""
+        workers = WORKERS if workers is None else workers
+        keys = list(dict.fromkeys(_key(s, o) for s, o in requests))
+        todo = [k for k in keys if k not in self._results and k not in self._failed]
+        if workers <= 1 or len(todo) < 2:
+            outcomes = [_run_key(k) for k in todo]
+        else:
+            context = multiprocessing.get_context("spawn")  # not fork: a kernel may hold JAX's threads
+            with ProcessPoolExecutor(workers, mp_context=context) as pool:
+                outcomes = list(pool.map(_run_key, todo))
+        for k, (res, msg) in zip(todo, outcomes, strict=True):
+            if res is None:
+                self._failed[k] = msg
+            else:
+                self._results[k] = res
+
     def __len__(self) -> int:
         return len(self._results) + len(self._failed)
+
+
+def _run_key(k: tuple) -> tuple[scenarios.Result | None, str]:
+    """One cached run, or ``(None, message)`` for a failure :meth:`Runs.metrics` records."""
+    try:
+        return scenarios.run(k[0], dict(k[1])), ""
+    except (SimulationError, BatteryDomainError) as exc:
+        return None, f"{type(exc).__name__}: {exc}"
 
 
 def braking(result: scenarios.Result) -> pd.DataFrame:
@@ -335,6 +369,7 @@ def one_at_a_time(runs: Runs, settings: Sequence[Setting]) -> pd.DataFrame:
         scenario, setting, input, metric, default, value, relative_change, status
         (``ok``/``failed``) and message.
     """
+    runs.prefetch([(s, {name: x}) for name, s, _, x in settings])
     dflt = defaults(runs, dict.fromkeys(st.scenario for st in settings))
     rows = []
     for name, s, setting, x in settings:
@@ -785,6 +820,7 @@ def decel_scan(
         peak torque, SOC change, energy to the battery, machine losses and kinetic energy at
         the brake (kJ).
     """
+    runs.prefetch([(s, {"foc.decel_cmd": a, GUARD: g}) for g in guards for a in decels for s in FOC])
     rows = []
     for g in guards:
         for a in decels:

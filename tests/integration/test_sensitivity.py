@@ -128,6 +128,7 @@ def test_a_failing_run_is_kept_as_failed(monkeypatch):
         return real(scenario, overrides, **kw)
 
     monkeypatch.setattr(scenarios, "run", run)
+    monkeypatch.setattr(sensitivity, "WORKERS", 1)  # the patched run exists in this process only
     runs = sensitivity.Runs()
     plan = [st for st in sensitivity.plan(["plug"]) if st.entry in ("machine_aux.J", "plug.t_end")]
     tidy = sensitivity.one_at_a_time(runs, plan)
@@ -136,6 +137,16 @@ def test_a_failing_run_is_kept_as_failed(monkeypatch):
     assert (bad.message == "SimulationError: boom").all()
     assert tidy[tidy.status == "failed"].value.isna().all()
     assert "failed" in sensitivity.scenario_table(tidy, "plug").to_string()
+
+
+def test_prefetch_in_processes_equals_runs_here():
+    req = [("plug", {"machine_aux.J": 0.07}), ("plug", {"plug.voltage_ratio": 0.9})]
+    here, there = sensitivity.Runs(), sensitivity.Runs()
+    here.prefetch(req, workers=1)
+    there.prefetch(req, workers=2)
+    for s, ov in req:
+        a, b = here.result(s, ov).metrics, there.result(s, ov).metrics
+        assert pd.Series(a).equals(pd.Series(b))  # to the last bit (NaN where undefined)
 
 
 def test_determinism():
