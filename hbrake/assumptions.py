@@ -218,6 +218,22 @@ class Entry:
         return self.choices if self.plausible_levels is None else self.plausible_levels
 
     @property
+    def plausible_text(self) -> str:
+        """The plausible range or choices, for tables and messages (one value: that value)."""
+        if self.choices:
+            return ", ".join(self.plausible_choices)
+        lo, hi = self.plausible_range
+        return f"{lo:g}" if lo == hi else f"[{lo:g}, {hi:g}]"
+
+    @property
+    def plausible_single(self) -> bool:
+        """The plausible space holds this entry at one value."""
+        if self.choices:
+            return len(self.plausible_choices) == 1
+        lo, hi = self.plausible_range
+        return lo == hi
+
+    @property
     def contrary(self) -> tuple[str, ...]:
         """The choices left out of the plausible space (reported beside it)."""
         return tuple(c for c in self.choices if c not in self.plausible_choices)

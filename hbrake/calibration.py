@@ -89,11 +89,6 @@ POINTS = "calibration_points.parquet"
 # --- the rows and the inputs ----------------------------------------------------------------
 
 
-def rows(defaults: pd.DataFrame) -> pd.DataFrame:
-    """The compared substantive rows of a :func:`hbrake.thesis.compare` table, by id."""
-    return thesis.substantive(defaults).query("metric != ''").set_index("id")
-
-
 def _morris(folder: Path) -> dict[str, pd.DataFrame]:
     out = {}
     for s in robustness.SCENARIO_ORDER:
@@ -107,7 +102,7 @@ def calibration_factors(table: pd.DataFrame, morris: dict[str, pd.DataFrame]) ->
     Parameters
     ----------
     table : pandas.DataFrame
-        :func:`rows`.
+        :func:`hbrake.robustness.compared_rows`.
     morris : dict
         Scenario to :func:`hbrake.sweep.morris` table.
 
@@ -126,9 +121,9 @@ def calibration_factors(table: pd.DataFrame, morris: dict[str, pd.DataFrame]) ->
     return tuple(f for f in robustness.union_factors() if f.name in names)
 
 
-def default_of(f: Factor) -> float | str:
-    """The register's default of a factor's input."""
-    return assumptions.register()[f.name].value
+def default_of(name: str) -> float | str:
+    """The register's default of an input."""
+    return assumptions.register()[name].value
 
 
 def unit_of(f: Factor, value) -> float:
@@ -358,11 +353,8 @@ def _stored_points(claims: pd.DataFrame, table: pd.DataFrame, numeric, options) 
 
 def problem(folder: Path, rtol: float, engine: str) -> Problem:
     """The rows at the defaults, their split and the inputs the stored Morris screening selects."""
-    runs = {s: scenarios.run(s) for s in robustness.SCENARIO_ORDER}
-    defaults = thesis.compare(
-        {s: r.metrics for s, r in runs.items()} | {"free_acceleration": robustness._free_acceleration()}
-    )
-    table = rows(defaults)
+    defaults = robustness.compare_runs({s: scenarios.run(s) for s in robustness.SCENARIO_ORDER})
+    table = robustness.compared_rows(defaults)
     fit_rows, judge_rows = robustness.split_rows(defaults)
     factors = calibration_factors(table, _morris(folder))
     numeric = tuple(f for f in factors if not f.levels)
@@ -374,7 +366,7 @@ def _starts(pb: Problem, stored: pd.DataFrame) -> dict[str, list[float]]:
     ok = stored[stored["status"] == "ok"]
     near = ok.iloc[int(np.argmin(np.sqrt((ok[pb.fit_rows] ** 2).mean(axis=1)).to_numpy()))]
     return {
-        "defaults": [unit_of(f, default_of(f)) for f in pb.numeric],
+        "defaults": [unit_of(f, default_of(f.name)) for f in pb.numeric],
         "nearest stored sample": [unit_of(f, near[f.name]) for f in pb.numeric],
     }
 
@@ -412,7 +404,7 @@ def calibrate(
     log: list[dict] = []
     screen = screen_options(pb, starts, log)
     chosen = [s["options"] for s in screen[:KEEP_OPTIONS]]
-    default_opts = {f.name: default_of(f) for f in pb.discrete}
+    default_opts = {f.name: default_of(f.name) for f in pb.discrete}
     if default_opts not in chosen:
         chosen.append(default_opts)
     tasks = [Task(o, u, pb.fit_rows, "residual", f"fit from {n}") for o in chosen for n, u in starts.items()]
@@ -434,7 +426,7 @@ def calibrate(
     points = pd.concat([stored, pd.DataFrame(log)], ignore_index=True)
     ev = Evaluator(pb.table, rtol, engine)
     r_best = ev.residuals(best["point"], "calibrated")
-    r_default = ev.residuals({f.name: default_of(f) for f in pb.numeric + pb.discrete}, "defaults")
+    r_default = ev.residuals({f.name: default_of(f.name) for f in pb.numeric + pb.discrete}, "defaults")
     r_every = ev.residuals(min(feas, key=lambda f: f["cost"])["point"], "every-row fit")
     jac = np.asarray(best["jac"])
     at_best = {s: robustness.inputs_of(s, best["point"]) for s in robustness.SCENARIO_ORDER}
@@ -488,7 +480,7 @@ def inputs_table(summary: dict) -> pd.DataFrame:
             rng, nar = ", ".join(f["levels"]), math.nan
         else:
             rng, nar = f"[{f['low']:g}, {f['high']:g}]", summary["narrowing"][name]
-        d = default_of(Factor(name, f["unit"]))
+        d = default_of(name)
         out.append(
             {
                 "input": name,
@@ -507,8 +499,11 @@ def residuals_table(summary: dict) -> pd.DataFrame:
     """Every compared substantive row: its half, and its residual (tolerance units) at the
     defaults, at the calibrated point and at the closest point of the every-row fit."""
     ids = sorted(summary["residuals_best"])
-    cols = {"at the defaults": "residuals_default", "calibrated": "residuals_best"}
-    cols["every-row fit"] = "residuals_every_row"
+    cols = {
+        "at the defaults": "residuals_default",
+        "calibrated": "residuals_best",
+        "every-row fit": "residuals_every_row",
+    }
     out = pd.DataFrame(
         {k: [summary[v][i] for i in ids] for k, v in cols.items()}, index=pd.Index(ids, name="id")
     )

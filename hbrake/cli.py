@@ -410,14 +410,9 @@ def sweep_text(e) -> str:
         return "held as stated (thesis input; varied only when named with --vary)"
     if not e.sweep:
         return "not varied (output window, sweep = false)"
-    if e.choices:
-        single, plaus = len(e.plausible_choices) == 1, ", ".join(e.plausible_choices)
-    else:
-        lo, hi = e.plausible_range
-        single, plaus = lo == hi, f"{lo:g}" if lo == hi else f"[{lo:g}, {hi:g}]"
-    held = " (one value: held)" if single else ""
+    held = " (one value: held)" if e.plausible_single else ""
     beside = f"; beside it (contrary): {', '.join(e.contrary)}" if e.contrary else ""
-    return f"varied (--space register: {e.allowed}; --space plausible: {plaus}{held}){beside}"
+    return f"varied (--space register: {e.allowed}; --space plausible: {e.plausible_text}{held}){beside}"
 
 
 COMPARE_COLUMNS = [

@@ -101,6 +101,14 @@ def _free_acceleration() -> dict:
     return thesis.free_acceleration_metrics()
 
 
+def compare_runs(results: dict) -> pd.DataFrame:
+    """:func:`hbrake.thesis.compare` of the scenario runs ``results`` (scenario to
+    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration."""
+    return thesis.compare(
+        {s: r.metrics for s, r in results.items()} | {"free_acceleration": _free_acceleration()}
+    )
+
+
 def evaluate(point: dict, engine: str = "scipy", rtol: float = 1e-6) -> dict:
     """Every scenario, claim and thesis row at one input point of the union space.
 
@@ -125,8 +133,7 @@ def evaluate(point: dict, engine: str = "scipy", rtol: float = 1e-6) -> dict:
             row.update({f"{s}:{m}": float(v) for m, v in res.metrics.items()})
         table = thesis.claims(results)
         row.update({claim_column(k): st for k, st in enumerate(table["status"])})
-        by = {s: res.metrics for s, res in results.items()} | {"free_acceleration": _free_acceleration()}
-        comp = thesis.compare(by)
+        comp = compare_runs(results)
         for _, r in comp[comp["metric"] != ""].iterrows():
             row[f"verdict:{r['id']}"] = r["verdict"]
             row[f"ours:{r['id']}"] = float(r["ours"])
@@ -338,15 +345,20 @@ def residual(reading: str, thesis_value: float, ours: float, tol: float, unit: s
     return (ours - thesis_value) / (tol * abs(thesis_value))
 
 
+def compared_rows(defaults: pd.DataFrame) -> pd.DataFrame:
+    """The compared substantive rows of a :func:`hbrake.thesis.compare` table, by id."""
+    return thesis.substantive(defaults).query("metric != ''").set_index("id")
+
+
 def split_rows(defaults: pd.DataFrame) -> tuple[list[str], list[str]]:
     """The fixed split of the compared substantive rows: sorted by id, alternately fit, judge."""
-    ids = sorted(thesis.substantive(defaults).query("metric != ''")["id"])
+    ids = sorted(compared_rows(defaults).index)
     return ids[0::2], ids[1::2]
 
 
 def residuals(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
     """Per sample (rows of ``frame``) and compared substantive row (columns): :func:`residual`."""
-    rows = thesis.substantive(defaults).query("metric != ''").set_index("id")
+    rows = compared_rows(defaults)
     out = {}
     for i, r in rows.iterrows():
         ours = frame[f"ours:{i}"].to_numpy(float)
@@ -365,23 +377,15 @@ def space_table() -> pd.DataFrame:
     for k, e in assumptions.register().items():
         if k not in used:
             continue
-        if e.choices:
-            allowed, plaus = ", ".join(e.choices), ", ".join(e.plausible_choices)
-        else:
-            lo, hi = e.plausible_range
-            allowed, plaus = f"[{e.low:g}, {e.high:g}]", (f"{lo:g}" if lo == hi else f"[{lo:g}, {hi:g}]")
-        varied = (
-            "no (output window)"
-            if not e.sweep
-            else ("no (one value)" if "[" not in plaus and "," not in plaus else "yes")
-        )
+        allowed = ", ".join(e.choices) if e.choices else f"[{e.low:g}, {e.high:g}]"
+        varied = "no (output window)" if not e.sweep else ("no (one value)" if e.plausible_single else "yes")
         rows.append(
             {
                 "input": k,
                 "unit": e.unit,
                 "default": e.value if isinstance(e.value, str) else f"{e.value:g}",
                 "allowed": allowed,
-                "plausible": plaus,
+                "plausible": e.plausible_text,
                 "varied": varied,
                 "beside (contradicts)": ", ".join(e.contrary),
                 "why": e.plausible_reason or "",

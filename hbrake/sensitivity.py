@@ -190,7 +190,7 @@ class Runs:
         try:
             return dict(self.result(scenario, overrides).metrics), ""
         except (SimulationError, BatteryDomainError) as exc:
-            self._failed[k] = f"{type(exc).__name__}: {exc}"
+            self._failed[k] = _failure(exc)
             return None, self._failed[k]
 
     def prefetch(self, requests: Iterable[tuple[str, Mapping[str, Any]]], workers: int | None = None) -> None:
@@ -216,12 +216,17 @@ class Runs:
         return len(self._results) + len(self._failed)
 
 
+def _failure(exc: Exception) -> str:
+    """The message a failed run is remembered with."""
+    return f"{type(exc).__name__}: {exc}"
+
+
 def _run_key(k: tuple) -> tuple[scenarios.Result | None, str]:
     """One cached run, or ``(None, message)`` for a failure :meth:`Runs.metrics` records."""
     try:
         return scenarios.run(k[0], dict(k[1])), ""
     except (SimulationError, BatteryDomainError) as exc:
-        return None, f"{type(exc).__name__}: {exc}"
+        return None, _failure(exc)
 
 
 def braking(result: scenarios.Result) -> pd.DataFrame:

@@ -70,7 +70,7 @@ def test_option_sets_are_the_product_of_the_choices():
 
 
 def test_a_failing_point_is_far_and_recorded():
-    table = C.rows(robustness.thesis.compare({}))
+    table = robustness.compared_rows(robustness.thesis.compare({}))
     ev = C.Evaluator(table[table["scenario"] == "plug"].head(3))
     r = ev.residuals({"plug.voltage_ratio": 5.0}, "bad")  # outside the register's range
     assert (r == C.FAILED).all()
@@ -82,12 +82,8 @@ def test_a_failing_point_is_far_and_recorded():
 def test_stored_calibration_resimulates():
     """The calibrated point, re-run: every residual as stored; the fit did not worsen the fit rows."""
     summary, points = C.load()
-    pb_table = C.rows(
-        robustness.thesis.compare(
-            {s: robustness.scenarios.run(s).metrics for s in robustness.SCENARIO_ORDER}
-            | {"free_acceleration": robustness._free_acceleration()}
-        )
-    )
+    runs = {s: robustness.scenarios.run(s) for s in robustness.SCENARIO_ORDER}
+    pb_table = robustness.compared_rows(robustness.compare_runs(runs))
     ev = C.Evaluator(pb_table, summary["rtol"], summary["engine"])
     r = ev.residuals(summary["best"]["point"])
     for k, v in summary["residuals_best"].items():
