@@ -12,9 +12,9 @@ different inputs (:func:`hbrake.fast.run_batch`), and the start-up of a fresh pr
 an empty and with a warm compilation cache.
 
 The whole benchmark runs on one core (``sched_setaffinity``). Run with ``make benchmark`` or
-``.venv/bin/python benchmarks/run.py [--quick]`` (``--quick``: no Tsit5 or Kvaerno4
-route, a batch of 100). ``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts
-nothing.
+``.venv/bin/python benchmarks/run.py [--quick]`` (``--quick``: no Tsit5 route and no
+Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100).
+``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
 """
 
 from __future__ import annotations
@@ -40,12 +40,20 @@ QUICK = "--quick" in sys.argv
 ROUTES = (
     ("scipy", "lsoda", 1e-8),
     ("diffrax", "auto", 1e-6),
-    ("diffrax", "kvaerno5_default", 1e-6),
-    ("diffrax", "kvaerno5-pid", 1e-6),
+    ("diffrax", "kvaerno5", 1e-6),
     ("diffrax", "auto", 1e-5),
-) + (() if QUICK else (("diffrax", "kvaerno4", 1e-6), ("diffrax", "tsit5", 1e-6)))
+) + (
+    ()
+    if QUICK
+    else (
+        ("diffrax", "kvaerno5_default", 1e-6),
+        ("diffrax", "kvaerno5-pid", 1e-6),
+        ("diffrax", "tsit5", 1e-6),
+    )
+)
 """(engine, solver, rtol) of each route measured (``auto``: what ``run(..., engine="diffrax")``
-uses; ``kvaerno5_default``: Kvaerno5 with diffrax's default Newton settings)."""
+uses, Rodas5P with the FOC machine and Tsit5 for plug; ``kvaerno5``: the implicit Runge–Kutta
+method with our Newton setting; ``kvaerno5_default``: with diffrax's default Newton settings)."""
 RESULTS = tuple(m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result")
 BASELINE = json.loads(
     (Path(__file__).parents[1] / "tests" / "fixtures" / "metrics_baseline.json").read_text()

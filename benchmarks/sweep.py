@@ -18,8 +18,9 @@ the nannies on the same two cores), the part of a shortfall in speedup that is n
 per-task cost.
 
 The two tables are checked identical (inputs, status and metrics). Run with
-``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S]`` (default 1,000
-hybrid samples). Prints; asserts nothing but the identity of the tables.
+``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]``
+(default 1,000 hybrid samples on the scipy engine; ``diffrax``: each task's samples solved
+together on the compiled path). Prints; asserts nothing but the identity of the tables.
 """
 
 from __future__ import annotations
@@ -64,11 +65,21 @@ def main() -> None:
     p.add_argument("--n", type=int, default=1000, help="samples (default 1000)")
     p.add_argument("--scenario", default="hybrid")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--engine", default="scipy", choices=("scipy", "diffrax"), help="scipy (default) or diffrax (batched)"
+    )
     args = p.parse_args()
-    common = {"scenario": args.scenario, "design": "lhs", "n": args.n, "seed": args.seed}
+    common = {
+        "scenario": args.scenario,
+        "design": "lhs",
+        "n": args.n,
+        "seed": args.seed,
+        "engine": args.engine,
+    }
     tasks = math.ceil(args.n / sweep.CHUNK)
     print(
-        f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {tasks} tasks of {sweep.CHUNK}, "
+        f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {args.engine} engine, "
+        f"{tasks} tasks of {sweep.CHUNK}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}"
     )
     serial, t_serial = _measure("serial", workers=0, **common)

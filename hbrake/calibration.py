@@ -458,8 +458,21 @@ def calibrate(
         "n_points": int(len(points)),
         "rtol": rtol,
         "engine": engine,
+        "solvers": solvers(engine),
     }
     return summary, points
+
+
+def solvers(engine: str) -> dict[str, str]:
+    """The solver each scenario's runs use on ``engine`` (the compiled path's ``auto``)."""
+    if engine != "diffrax":
+        return {s: "lsoda" for s in robustness.SCENARIO_ORDER}
+    from hbrake import fast
+
+    return {
+        s: fast.solver_for(scenarios.build(s, scenarios.resolve(s)), fast.AUTO)
+        for s in robustness.SCENARIO_ORDER
+    }
 
 
 # --- tables and the figure for the book --------------------------------------------------

@@ -704,8 +704,8 @@ def parser() -> argparse.ArgumentParser:
         "--engine",
         choices=ENGINES,
         default="scipy",
-        help="scipy (the reference, default) or diffrax (compiled; the first run compiles, later "
-        "ones read the disk cache)",
+        help="scipy (the reference, default; rtol 1e-8) or diffrax (compiled, rtol 1e-6; the first "
+        "run compiles, later ones read the disk cache)",
     )
     r.set_defaults(func=_cmd_run)
     q = sub.add_parser(
@@ -835,7 +835,11 @@ def _sweep_parser(sub, scen: str) -> None:
         "--resume", action="store_true", help="complete the interrupted sweep whose journal is beside FILE"
     )
     w.add_argument(
-        "--engine", choices=ENGINES, default="scipy", help="simulation engine (default scipy, the reference)"
+        "--engine",
+        choices=ENGINES,
+        default="scipy",
+        help="scipy (the reference, default; rtol 1e-8) or diffrax (compiled, rtol 1e-6; each task's "
+        "samples solved together)",
     )
     w.set_defaults(func=_cmd_sweep)
 

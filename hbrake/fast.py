@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import threading
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -108,6 +109,8 @@ def device(drive: Drive) -> Drive:
 import diffrax  # noqa: E402
 import optimistix as optx  # noqa: E402
 
+from hbrake._rodas import Rodas5P  # noqa: E402
+
 MAX_CROSSINGS = 3
 """Event slots of a compiled segment (unused slots never fire), so that one compilation
 serves every phase of a drive."""
@@ -164,9 +167,12 @@ def _solve(drive: Drive, y0, t0, t1, index, levels, rtol, atol, name: str, max_s
     def domain(t, y, args, **kwargs):
         return _margin(t, y, args)
 
+    # Falling through zero only, as the reference path's events (direction −1): a margin that
+    # starts at zero (a full battery, it = 0) and grows is no crossing.
     event = diffrax.Event(
         [crossing(k) for k in range(MAX_CROSSINGS)] + [domain],
         root_finder=optx.Newton(rtol=ROOT_TOL, atol=ROOT_TOL),
+        direction=False,
     )
     return diffrax.diffeqsolve(
         diffrax.ODETerm(_rates_term),
@@ -210,14 +216,17 @@ SOLVERS = {
     "kvaerno4": _implicit(diffrax.Kvaerno4),
     "kvaerno5": _implicit(diffrax.Kvaerno5),
     "kvaerno5_default": diffrax.Kvaerno5,
+    "rodas5p": Rodas5P,
 }
 """The diffrax solvers the benchmark measures (explicit: Tsit5, Dopri5, Dopri8, Bosh3;
 implicit with an autodiff Jacobian: Kvaerno3, Kvaerno4, Kvaerno5 with :data:`KAPPA`, and
-Kvaerno5 with diffrax's default Newton settings)."""
+Kvaerno5 with diffrax's default Newton settings; linearly implicit: Rodas5P, written here
+against diffrax's solver interface since no diffrax release has a Rosenbrock method, see
+:mod:`hbrake._rodas`)."""
 
 
 @jax.jit(static_argnames=("solver", "max_steps"))
-def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5", max_steps=MAX_STEPS):
+def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="rodas5p", max_steps=MAX_STEPS):
     """One segment: the diffrax solution from ``t0`` to ``t1`` or the first event.
 
     ``solver``: a name of :data:`SOLVERS`, optionally with a :data:`CONTROLLERS` suffix.
@@ -226,7 +235,7 @@ def solve_segment(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5
 
 
 @jax.jit(static_argnames=("solver", "max_steps"))
-def solve_batch(drive, y0, t0, t1, index, levels, rtol, atol, solver="kvaerno5", max_steps=MAX_STEPS):
+def solve_batch(drive, y0, t0, t1, index, levels, rtol, atol, solver="rodas5p", max_steps=MAX_STEPS):
     """:func:`solve_segment` for a batch: every argument but ``rtol`` has a leading member
     axis (``drive``: a pytree of stacked numbers); each member ends at its own event."""
 
@@ -241,24 +250,25 @@ AUTO = "auto"
 
 
 def solver_for(drive: Drive, solver: str) -> str:
-    """``solver``, or for :data:`AUTO`: Kvaerno5 (implicit) when the drive has the FOC main
-    machine, whose synchronous current regulator puts poles near π f₁/5 (an explicit method
-    is then stability-bound: Tsit5 took 19,513 steps on regen against Kvaerno5's 963 with
-    diffrax's default Newton settings, 577 with :data:`KAPPA`), and Tsit5 otherwise (the plug
-    drive at rtol 1e-6: 197 steps in 33 ms of CPU time against 1,588 in 152 ms for Kvaerno5
-    with diffrax's default Newton settings, metrics within 0.0002 % of the reference;
-    benchmarks/run.py)."""
+    """``solver``, or for :data:`AUTO`: Rodas5P (linearly implicit) when the drive has the FOC
+    main machine, whose synchronous current regulator puts poles near π f₁/5 (an explicit
+    method is then stability-bound: Tsit5 took 19,513 steps on regen against Kvaerno5's 577),
+    and Tsit5 otherwise (the plug drive at rtol 1e-6: 197 steps in 33 ms of CPU time against
+    1,588 in 152 ms for Kvaerno5 with diffrax's default Newton settings, metrics within
+    0.0002 % of the reference). Rodas5P against Kvaerno5 (:data:`KAPPA`), same process, one
+    core, rtol 1e-6: hybrid 2,326 against 2,949 step attempts (a Rodas5P step ~50 µs, one
+    Jacobian and one factorisation; a Kvaerno5 step ~120 µs, a Newton iteration at each
+    stage), 173 against 330 ms; regen 67 against 107 ms (benchmarks/run.py)."""
     if solver != AUTO:
         return solver
-    return "kvaerno5" if drive.main is not None else "tsit5"
+    return "rodas5p" if drive.main is not None else "tsit5"
+
+
+_MAX_STEPS_REACHED = int(diffrax.RESULTS.max_steps_reached._value)  # type: ignore[attr-defined]
 
 
 def _slots(crossings) -> list:
     return list(crossings) + [("", 0, -np.inf)] * (MAX_CROSSINGS - len(crossings))
-
-
-def _steps_exhausted(result) -> bool:
-    return bool(result == diffrax.RESULTS.max_steps_reached)
 
 
 def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solver: str):
@@ -288,22 +298,18 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
     max_steps = MAX_STEPS
     while True:
         sol = solve_segment(*args, solver=solver, max_steps=max_steps)
-        if not _steps_exhausted(sol.result) or max_steps >= MAX_STEPS_LIMIT:
+        # One transfer of what the caller reads (each read of a device array is a sync).
+        code, t_end, y_end, mask, steps = jax.device_get(
+            (sol.result._value, sol.ts[-1], sol.ys[-1], sol.event_mask, sol.stats["num_steps"])
+        )
+        if code != _MAX_STEPS_REACHED or max_steps >= MAX_STEPS_LIMIT:
             break
         max_steps *= GROWTH
     fired = None
-    if sol.event_mask is not None:
-        mask = [bool(m) for m in np.asarray(sol.event_mask)]
+    if mask is not None:
         names = [n for n, _, _ in slots] + ["domain"]
         fired = next((n for n, hit in zip(names, mask, strict=True) if hit), None)
-    return (
-        float(sol.ts[-1]),
-        np.asarray(sol.ys[-1]),
-        lambda ts: _dense(sol, ts),
-        fired,
-        int(sol.stats["num_steps"]),
-        sol.result,
-    )
+    return (float(t_end), np.asarray(y_end), lambda ts: _dense(sol, ts), fired, int(steps), sol.result)
 
 
 def _bucket(n: int) -> int:
@@ -443,10 +449,10 @@ class _Batch:
 
 def run_batch(
     scenario: str,
-    overrides: list[dict | None],
+    overrides: Sequence[dict | None],
     *,
     rtol: float = 1e-6,
-    solver: str = "kvaerno5",
+    solver: str = AUTO,
     chunk: int = BATCH_CHUNK,
 ) -> list:
     """:func:`hbrake.scenarios.run` on the compiled path for many parameter sets at once.

@@ -51,7 +51,7 @@ from hbrake.machine import (
     thesis_table_ii,
     thesis_table_iii,
 )
-from hbrake.simulate import ENGINES, Crossing, Phase, Segment, simulate
+from hbrake.simulate import DEFAULT_RTOL, ENGINES, Crossing, Phase, Segment, simulate
 from hbrake.vehicle import thesis_table_i, vehicle_speed
 
 SCENARIOS = ("plug", "regen", "hybrid")
@@ -534,8 +534,9 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
 
 
 REFINE_POINTS = 128
-"""Samples of each level of the peak search (a power of two: one compiled size of the
-dense-output evaluation on the compiled path)."""
+"""Samples of each level of the peak search (a power of two: the searches of a level sample
+together a power of two times, one compiled size of the dense-output evaluation each on the
+compiled path)."""
 REFINE_XATOL = 1e-9
 """Width (s) of the bracket at which the peak search stops."""
 REFINE_LEVELS = 6
@@ -548,58 +549,119 @@ next level's gain is ~64² times smaller still."""
 def _signal(seg: Segment, column: str, t: np.ndarray) -> np.ndarray:
     """The :data:`SIGNALS` column ``column`` at the times ``t`` of segment ``seg`` (one
     dense-output evaluation and one vectorised evaluation of the drive)."""
+    return _signals(seg, [column], t)[0]
+
+
+def _signals(seg: Segment, columns: list[str], t: np.ndarray) -> list[np.ndarray]:
+    """:func:`_signal` of several columns at once."""
     _, out = seg.drive.evaluate(t, seg.dense(t))
-    return np.broadcast_to(np.asarray(SIGNALS[column](out), float), t.shape)
+    return [np.broadcast_to(np.asarray(SIGNALS[c](out), float), t.shape) for c in columns]
+
+
+Search = tuple[Segment, str, float, float, float]
+"""``(segment, column, sign, lo, hi)``: the least value of ``sign`` × the column on
+``[lo, hi]`` is sought."""
 
 
 def _grid_min(seg: Segment, column: str, sign: float, lo: float, hi: float) -> float:
-    """Least value of ``sign`` × the column on ``[lo, hi]``: the bracket is sampled at
-    :data:`REFINE_POINTS` times, then narrowed to the neighbours of the least sample, until
-    it is :data:`REFINE_XATOL` wide or a level gains less than :data:`REFINE_GAIN` (the
-    value's error falls with the square of the width at a smooth extreme; the least sample
-    seen is kept, so a peak at an end of the bracket is found too)."""
-    best = math.inf
+    """Least value of ``sign`` × the column on ``[lo, hi]`` (:func:`_grid_mins` of one search)."""
+    return _grid_mins([(seg, column, sign, lo, hi)])[0]
+
+
+def _grid_mins(searches: list[Search]) -> list[float]:
+    """Least value of each search: its bracket is sampled at :data:`REFINE_POINTS` times, then
+    narrowed to the neighbours of the least sample, until it is :data:`REFINE_XATOL` wide or
+    a level gains less than :data:`REFINE_GAIN` (the value's error falls with the square of
+    the width at a smooth extreme; the least sample seen is kept, so a peak at an end of the
+    bracket is found too).
+
+    The searches run level by level together: at each level, one dense-output evaluation and
+    one drive evaluation per segment serve every search on it (each search samples the same
+    times and gets the same values as on its own).
+    """
+    best = [math.inf] * len(searches)
+    brackets = [(lo, hi) for *_, lo, hi in searches]
+    active = list(range(len(searches)))
     for _ in range(REFINE_LEVELS):
-        t = np.linspace(lo, hi, REFINE_POINTS)
-        values = sign * _signal(seg, column, t)
-        if np.isnan(values).all():
-            return best
-        j = int(np.nanargmin(values))
-        gain, best = best - float(values[j]), min(best, float(values[j]))
-        lo, hi = t[max(j - 1, 0)], t[min(j + 1, t.size - 1)]
-        if hi - lo <= REFINE_XATOL or gain <= REFINE_GAIN * abs(best):
+        by_segment: dict[int, list[int]] = {}
+        for i in active:
+            by_segment.setdefault(id(searches[i][0]), []).append(i)
+        still = []
+        for group in by_segment.values():
+            seg = searches[group[0]][0]
+            ts = [np.linspace(*brackets[i], REFINE_POINTS) for i in group]
+            columns = _signals(seg, [searches[i][1] for i in group], np.concatenate(ts))
+            for n, (i, t) in enumerate(zip(group, ts, strict=True)):
+                values = searches[i][2] * columns[n][n * REFINE_POINTS : (n + 1) * REFINE_POINTS]
+                if np.isnan(values).all():
+                    continue
+                j = int(np.nanargmin(values))
+                gain, best[i] = best[i] - float(values[j]), min(best[i], float(values[j]))
+                lo, hi = t[max(j - 1, 0)], t[min(j + 1, t.size - 1)]
+                brackets[i] = (lo, hi)
+                if not (hi - lo <= REFINE_XATOL or gain <= REFINE_GAIN * abs(best[i])):
+                    still.append(i)
+        active = sorted(still)
+        if not active:
             break
     return best
 
 
-def refine(segs: list[Segment], which: np.ndarray, frame: pd.DataFrame):
-    """``extreme(column, kind, rows)``: the ``min`` or ``max`` of a :data:`SIGNALS` column over
+class Peaks:
+    """``peaks(column, kind, rows)``: the ``min`` or ``max`` of a :data:`SIGNALS` column over
     the frame rows ``rows``, located on the solution.
 
     The grid's extreme brackets the true one between its neighbouring samples of the same
-    segment; a vectorised search on the segment's dense output (``_grid_min``) finds it
-    there.
+    segment; a vectorised search on the segment's dense output (:func:`_grid_mins`) finds it
+    there. Until :meth:`locate` is called, a call returns the grid's extreme and records the
+    search it needs; :meth:`locate` runs the recorded searches together, and from then on a
+    call returns the located value (a search not recorded runs on its own).
     """
-    t_all = frame.time_s.to_numpy()
 
-    def extreme(column: str, kind: str, rows: pd.DataFrame) -> float:
-        values = rows[column]
-        if values.isna().all() or not len(values):
-            return math.nan
-        k = int(values.idxmin() if kind == "min" else values.idxmax())
-        best = float(values[k])
+    def __init__(self, segs: list[Segment], which: np.ndarray, frame: pd.DataFrame):
+        self.segs, self.which, self.t_all = segs, which, frame.time_s.to_numpy()
+        self.recorded: dict[tuple, None] = {}
+        self.located: dict[tuple, float] | None = None
+
+    def _bracket(self, column: str, kind: str, rows: pd.DataFrame) -> tuple[float, tuple | None]:
+        """The grid's extreme and the search around it ``(segment number, column, sign, lo,
+        hi)``, or ``None`` where there is nothing to search."""
+        values = rows[column].to_numpy(float)
+        if not len(values) or np.isnan(values).all():
+            return math.nan, None
+        at = int(np.nanargmin(values) if kind == "min" else np.nanargmax(values))
+        k, best, which, t_all = int(rows.index[at]), float(values[at]), self.which, self.t_all
         n_seg = which[k] if k < which.size else -1
         if n_seg < 0:
-            return best
-        seg, sign = segs[n_seg], 1.0 if kind == "min" else -1.0
-        lo_t, hi_t = rows.time_s.min(), rows.time_s.max()
+            return best, None
+        seg, sign = self.segs[n_seg], 1.0 if kind == "min" else -1.0
+        times = rows.time_s.to_numpy()
+        lo_t, hi_t = times.min(), times.max()
         lo = max(t_all[k - 1] if k > 0 and which[k - 1] == n_seg else t_all[k], lo_t, seg.t[0])
         hi = min(t_all[k + 1] if k + 1 < which.size and which[k + 1] == n_seg else t_all[k], hi_t, seg.t[-1])
         if not hi > lo:
-            return best
-        return min(sign * best, _grid_min(seg, column, sign, float(lo), float(hi))) * sign
+            return best, None
+        return best, (int(n_seg), column, sign, float(lo), float(hi))
 
-    return extreme
+    def __call__(self, column: str, kind: str, rows: pd.DataFrame) -> float:
+        best, key = self._bracket(column, kind, rows)
+        if key is None:
+            return best
+        if self.located is None:
+            self.recorded[key] = None
+            return best
+        if key not in self.located:
+            self.located[key] = _grid_mins([self._search(key)])[0]
+        sign = key[2]
+        return min(sign * best, self.located[key]) * sign
+
+    def _search(self, key: tuple) -> Search:
+        return (self.segs[key[0]], *key[1:])
+
+    def locate(self) -> None:
+        """Run every recorded search (together)."""
+        keys = list(self.recorded)
+        self.located = dict(zip(keys, _grid_mins([self._search(k) for k in keys]), strict=True))
 
 
 # --- the energy ledger -------------------------------------------------------------
@@ -651,20 +713,20 @@ def run(
     scenario: str,
     overrides: dict | None = None,
     *,
-    rtol: float = 1e-8,
+    rtol: float | None = None,
     engine: str = "scipy",
     solver: str = "auto",
 ) -> Result:
     """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied.
 
     ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``:
-    ``auto`` — Kvaerno5 with the FOC main machine, Tsit5 for the plug drive — or a name of
+    ``auto`` — Rodas5P with the FOC main machine, Tsit5 for the plug drive — or a name of
     :data:`hbrake.fast.SOLVERS`, optionally with the suffix ``-pid``); ``rtol``: relative
-    tolerance, in (0, 1e-3].
+    tolerance, in (0, 1e-3] (default: the engine's :data:`~hbrake.simulate.DEFAULT_RTOL`).
     """
-    rtol = number("rtol", rtol, 0.0, 1e-3, low_open=True)
     if engine not in ENGINES:
         raise ParameterError(f"engine = {engine!r} is not allowed: one of {', '.join(ENGINES)}")
+    rtol = number("rtol", DEFAULT_RTOL[engine] if rtol is None else rtol, 0.0, 1e-3, low_open=True)
     if engine == "diffrax" and solver != "auto":
         from hbrake.fast import SOLVERS
 
@@ -690,6 +752,7 @@ def run(
     keep = ~df.time_s.duplicated(keep="last").to_numpy()
     df, which = df[keep].reset_index(drop=True), which[keep]
     yb, ys = state_at(segs, t_brake), segs[-1].y[:, -1]
+    peaks = Peaks(segs, which, df)
     view = metrics.RunView(
         scenario,
         braking_drive,
@@ -703,7 +766,11 @@ def run(
         ledger(braking_drive, y0, ys),
         ledger(braking_drive, yb, ys),
         before,
-        refine(segs, which, df),
+        peaks,
         takeover_state(segs),
     )
+    # Two passes: the first records the peaks the metrics read (returning the grid's), the
+    # second reads them located on the solution, all searched together.
+    metrics.compute(view)
+    peaks.locate()
     return Result(scenario, df, v, metrics.compute(view))

@@ -227,6 +227,9 @@ def _demand(drive: Drive, out: dict, k: int) -> str:
 ENGINES = ("scipy", "diffrax")
 """``scipy``: LSODA on the float right-hand side (the reference); ``diffrax``: the
 compiled path (:mod:`hbrake.fast`)."""
+DEFAULT_RTOL = {"scipy": 1e-8, "diffrax": 1e-6}
+"""Relative tolerance of each engine when none is given: where halving it moves no result
+metric by more than 0.1 % (benchmarks/run.py, column "at rtol/2")."""
 
 
 def simulate(
@@ -236,7 +239,7 @@ def simulate(
     kinks: Sequence[float],
     rtol: float,
     engine: str = "scipy",
-    solver: str = "kvaerno5",
+    solver: str = "auto",
 ) -> list[Segment]:
     """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``."""
     by_name = {p.name: p for p in phases}

@@ -56,7 +56,7 @@ import pandas as pd
 from hbrake import metrics, scenarios
 from hbrake._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
 from hbrake._validate import ParameterError
-from hbrake.simulate import ENGINES
+from hbrake.simulate import DEFAULT_RTOL, ENGINES
 
 __all__ = [
     "DESIGNS",
@@ -137,7 +137,8 @@ def run_chunk(
     fixed : dict
         The ``--set`` inputs, applied to every sample.
     engine : str
-        Passed to :func:`hbrake.scenarios.run`, with ``rtol``.
+        Passed to :func:`hbrake.scenarios.run`, with ``rtol``; on ``diffrax`` the chunk's
+        samples are solved together (``_run_batched``).
 
     Returns
     -------
@@ -145,6 +146,8 @@ def run_chunk(
         Per sample: ``sample``, ``status``, ``cause``, the metrics, ``wall_s``, ``worker``.
     """
     worker = _worker_name()
+    if engine == "diffrax":
+        return _run_batched(scenario, samples, fixed, rtol, worker)
     out = []
     for k, inputs in samples:
         start = time.perf_counter()
@@ -154,6 +157,49 @@ def run_chunk(
         except Exception as exc:  # a failed sample is a row with its cause, never a lost sweep
             row = {"status": STATUS_FAILED, "cause": _one_line(exc)}
         out.append({"sample": k, **row, "wall_s": time.perf_counter() - start, "worker": worker})
+    return out
+
+
+def _row(result) -> dict:
+    """The status, cause and metrics of one sample's result or exception."""
+    if isinstance(result, BaseException):
+        return {"status": STATUS_FAILED, "cause": _one_line(result)}
+    return {"status": STATUS_OK, "cause": "", **result.metrics}
+
+
+def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rtol: float, worker: str):
+    """A chunk on the compiled path: the samples whose drives share a structure (the same
+    discrete settings) solved together (:func:`hbrake.fast.run_batch`), each group in the
+    order of its first sample; a sample's ``wall_s`` is its group's wall time over its size.
+
+    The groups depend only on the chunk's samples, so the table does not depend on the
+    number of workers.
+    """
+    import jax
+
+    from hbrake import fast
+
+    groups: dict[Any, list[tuple[int, dict]]] = {}
+    out = []
+    for k, inputs in samples:
+        try:
+            drive = scenarios.build(scenario, scenarios.resolve(scenario, {**fixed, **inputs}))
+        except Exception as exc:  # noqa: BLE001 - a bad sample is a failed row
+            out.append({"sample": k, **_row(exc), "wall_s": 0.0, "worker": worker})
+            continue
+        groups.setdefault(jax.tree_util.tree_structure(fast.device(drive)), []).append((k, inputs))
+    for group in groups.values():
+        start = time.perf_counter()
+        members = [{**fixed, **inputs} for _, inputs in group]
+        try:
+            results = fast.run_batch(scenario, members, rtol=rtol)
+        except ValueError:  # the drives' structures parted on the way: each on its own
+            results = [fast.run_batch(scenario, [m], rtol=rtol)[0] for m in members]
+        wall = (time.perf_counter() - start) / len(group)
+        out.extend(
+            {"sample": k, **_row(r), "wall_s": wall, "worker": worker}
+            for (k, _), r in zip(group, results, strict=True)
+        )
     return out
 
 
@@ -493,7 +539,7 @@ def run(
     scheduler: str | None = None,
     resume: bool = False,
     engine: str = "scipy",
-    rtol: float = 1e-8,
+    rtol: float | None = None,
     chunk: int = CHUNK,
     progress: Callable[[int, int], None] | None = None,
     space: str = "register",
@@ -525,7 +571,9 @@ def run(
     resume : bool
         Complete the partial sweep whose journal is beside ``out``.
     engine, rtol
-        Passed to :func:`hbrake.scenarios.run`.
+        Passed to :func:`hbrake.scenarios.run` (``rtol`` default: the engine's
+        :data:`~hbrake.simulate.DEFAULT_RTOL`); on ``diffrax`` each chunk's samples are
+        solved together (:func:`hbrake.fast.run_batch`).
     chunk : int
         Samples per task.
     progress : callable, optional
@@ -547,6 +595,7 @@ def run(
     """
     if engine not in ENGINES:
         raise ParameterError(f"--engine {engine!r}: allowed {', '.join(ENGINES)}")
+    rtol = DEFAULT_RTOL[engine] if rtol is None else rtol
     if workers is not None and scheduler is not None:
         raise ParameterError("--workers and --scheduler: give one of them")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):

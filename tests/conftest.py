@@ -69,3 +69,32 @@ def results():
 def baseline_runs():
     """The cases of the metrics baseline."""
     return {name: simulated(name) for name in BASELINE_CASES}
+
+
+# --- what the compiled path costs the test run ------------------------------------------
+
+_COMPILE_EVENTS = {
+    "/jax/core/compile/jaxpr_trace_duration": "tracing",
+    "/jax/core/compile/jaxpr_to_mlir_module_duration": "lowering",
+    "/jax/core/compile/backend_compile_duration": "compiling or loading from the disk cache",
+}
+_compile_seconds = dict.fromkeys(_COMPILE_EVENTS.values(), 0.0)
+
+
+def pytest_configure(config):
+    """Sum the JAX compilation stages of this process (reported at the end of the run)."""
+    import jax.monitoring
+
+    def listen(event: str, duration: float, **kwargs) -> None:
+        if event in _COMPILE_EVENTS:
+            _compile_seconds[_COMPILE_EVENTS[event]] += duration
+
+    jax.monitoring.register_event_duration_secs_listener(listen)
+
+
+def pytest_terminal_summary(terminalreporter):
+    total = sum(_compile_seconds.values())
+    parts = ", ".join(f"{name} {s:.1f} s" for name, s in _compile_seconds.items())
+    terminalreporter.write_line(
+        f"JAX compilation in this pytest process: {total:.1f} s ({parts}; subprocesses not counted)"
+    )

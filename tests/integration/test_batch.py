@@ -89,6 +89,15 @@ def test_auto_solver_follows_the_physics():
     from hbrake.scenarios import build, resolve
 
     assert fast.solver_for(build("plug", resolve("plug")), fast.AUTO) == "tsit5"
-    assert fast.solver_for(build("regen", resolve("regen")), fast.AUTO) == "kvaerno5"
+    assert fast.solver_for(build("regen", resolve("regen")), fast.AUTO) == "rodas5p"
     res = run("plug", engine="diffrax", rtol=1e-6, solver=fast.AUTO)
     assert _worst(res.metrics, run("plug").metrics)[0] <= REFERENCE
+
+
+@pytest.mark.parametrize("scenario, key", [("plug", "plug.soc0"), ("regen", "foc.soc0")])
+def test_full_battery_runs_on_the_compiled_path(scenario, key):
+    # At SOC 100 % the battery's domain margin starts at zero and grows while motoring: no
+    # crossing (events fire falling through zero only, as on the reference path).
+    res = run(scenario, {key: "100"}, engine="diffrax", rtol=1e-6)
+    assert _worst(res.metrics, run(scenario, {key: "100"}).metrics)[0] <= REFERENCE
+    assert res.metrics["ledger_residual"] <= 1e-6

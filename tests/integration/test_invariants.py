@@ -210,3 +210,21 @@ def test_compiled_path_runs_the_power_bound(variant):
     ref, comp = result(variant).metrics, result(f"{variant}@diffrax").metrics
     for k in ("braking_duration_s", "energy_to_battery_j", "energy_mech_brake_j", "omega_m_takeover_rad_s"):
         assert comp[k] == pytest.approx(ref[k], rel=1e-3), (k, ref[k], comp[k])
+
+
+RESULTS = [m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result"]
+COMPILED = 1e-3
+"""The compiled path's metrics against the reference's (relative): 0.1 %."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", sorted(VARIANTS))
+def test_compiled_path_agrees_on_every_variant(variant):
+    ref, comp = result(variant).metrics, result(f"{variant}@diffrax").metrics
+    assert comp["ledger_residual"] <= LEDGER and ref["ledger_residual"] <= LEDGER
+    for k in RESULTS:
+        a, b = ref[k], comp[k]
+        if np.isnan(a) or np.isnan(b):
+            assert np.isnan(a) and np.isnan(b), (k, a, b)
+        elif max(abs(a), abs(b)) > 1e-9:
+            assert abs(a - b) <= COMPILED * max(abs(a), abs(b)), (k, a, b)

@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from hbrake import cli, sweep
+from hbrake import cli, metrics, sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
@@ -33,6 +33,7 @@ AT_A_TERMINAL = [
 ]
 """``hbrake`` with Python's own Ctrl-C handler, as at a terminal, even when this test runs where
 SIGINT is ignored (a background job of a shell without job control passes SIG_IGN on)."""
+RESULTS = [m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result"]
 SAME = lambda f: f.drop(columns=["wall_s", "worker"])  # noqa: E731  (what must not depend on the engine)
 
 
@@ -74,6 +75,27 @@ def test_failed_sample_is_a_row_with_its_cause():
     assert list(out.status) == ["failed", "ok", "ok"]
     assert out.cause[0].startswith("SimulationError: at t = 0 s: no loaded steady state")
     assert "\n" not in out.cause[0] and out.drop(columns=["cause"]).loc[0, sweep.metric_names()].isna().all()
+
+
+def test_compiled_engine_solves_a_chunk_together_with_failed_rows():
+    out = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0, engine="diffrax", rtol=1e-6)
+    assert list(out.status) == ["failed", "ok", "ok"]
+    assert out.cause[0].startswith("SimulationError: at t = 0 s: no loaded steady state")
+    assert out.loc[1:, "wall_s"].nunique() == 1  # one batch: its wall time shared
+    reference = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0)
+    for name in RESULTS:
+        ours, ref = out.loc[1:, name].to_numpy(), reference.loc[1:, name].to_numpy()
+        assert ours == pytest.approx(ref, rel=1e-3, abs=1e-9, nan_ok=True), name
+
+
+@pytest.mark.slow
+def test_compiled_engine_same_table_whatever_the_workers(serial):
+    kw = {"engine": "diffrax", "rtol": 1e-6}
+    alone, two = sweep.run(*SPEC, workers=0, **kw), sweep.run(*SPEC, workers=2, **kw)
+    pd.testing.assert_frame_equal(SAME(two), SAME(alone), check_exact=True)
+    for name in RESULTS:
+        ref = pytest.approx(serial[name].to_numpy(), rel=1e-3, abs=1e-9, nan_ok=True)
+        assert alone[name].to_numpy() == ref, name
 
 
 def test_files_manifest_and_load(tmp_path, serial, capsys):

@@ -82,6 +82,8 @@ def test_a_failing_point_is_far_and_recorded():
 def test_stored_calibration_resimulates():
     """The calibrated point, re-run: every residual as stored; the fit did not worsen the fit rows."""
     summary, points = C.load()
+    # The residuals are those of the solvers that computed them (make sweeps after a change).
+    assert summary["solvers"] == C.solvers(summary["engine"])
     runs = {s: robustness.scenarios.run(s) for s in robustness.SCENARIO_ORDER}
     pb_table = robustness.compared_rows(robustness.compare_runs(runs))
     ev = C.Evaluator(pb_table, summary["rtol"], summary["engine"])
