@@ -18,9 +18,12 @@ the nannies on the same two cores), the part of a shortfall in speedup that is n
 per-task cost.
 
 The two tables are checked identical (inputs, status and metrics). Run with
-``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]``
-(default 1,000 hybrid samples on the scipy engine; ``diffrax``: each task's samples solved
-together on the compiled path). Prints; asserts nothing but the identity of the tables.
+``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
+[--options O]`` (default 1,000 hybrid samples on the scipy engine over every input;
+``--engine diffrax``: each task's samples of one drive structure solved together on the
+compiled path; ``--options defaults``: the choice inputs held at their defaults, so that
+every sample has the same structure and the compiled path compiles once). Prints; asserts
+nothing but the identity of the tables.
 """
 
 from __future__ import annotations
@@ -68,6 +71,13 @@ def main() -> None:
     p.add_argument(
         "--engine", default="scipy", choices=("scipy", "diffrax"), help="scipy (default) or diffrax (batched)"
     )
+    p.add_argument(
+        "--options",
+        default="varied",
+        choices=("varied", "defaults"),
+        help="varied (default: every input, the choices too) or defaults (the choices held at their "
+        "defaults: one drive structure, one compilation on the compiled path)",
+    )
     args = p.parse_args()
     common = {
         "scenario": args.scenario,
@@ -76,9 +86,12 @@ def main() -> None:
         "seed": args.seed,
         "engine": args.engine,
     }
+    if args.options == "defaults":
+        common["vary"] = [f.name for f in sweep.factors(args.scenario) if not f.levels]
     tasks = math.ceil(args.n / sweep.CHUNK)
     print(
         f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {args.engine} engine, "
+        f"options {args.options}, "
         f"{tasks} tasks of {sweep.CHUNK}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}"
     )

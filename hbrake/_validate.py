@@ -17,10 +17,12 @@ Two kinds of check:
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import importlib.resources
 import math
 import numbers
+import os
 import tomllib
 from pathlib import Path
 
@@ -209,11 +211,23 @@ def _finite(v) -> bool:
 # --- data files -------------------------------------------------------------------------
 
 
+_TOML_READ: dict[tuple[str, int, int], dict] = {}
+"""What each data file gave, by (path, modification time, size)."""
+
+
 def read_toml(path: Path) -> dict:
-    """Read a TOML file; any failure (missing, unreadable, invalid TOML) names the file."""
+    """Read a TOML file; any failure (missing, unreadable, invalid TOML) names the file.
+
+    A file read before and unchanged since (the same modification time and size) is not
+    parsed again: a copy of what it gave is returned.
+    """
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
+        st = os.stat(path)
+        key = (str(path), st.st_mtime_ns, st.st_size)
+        if key not in _TOML_READ:
+            with open(path, "rb") as fh:
+                _TOML_READ[key] = tomllib.load(fh)
+        return copy.deepcopy(_TOML_READ[key])
     except FileNotFoundError:
         raise DataFileError(f"{path}: file not found") from None
     except tomllib.TOMLDecodeError as exc:

@@ -479,20 +479,22 @@ def run_batch(
 def _run_chunk(scenario: str, overrides: list, rtol: float, solver: str, size: int) -> list:
     from hbrake.scenarios import run
 
+    n = len(overrides)
     batch = _Batch(size, rtol, solver)
-    results: list = [None] * size
-    members = overrides + [overrides[-1]] * (size - len(overrides))
+    # The padding of a short chunk counts as finished: its slots solve zero-length segments.
+    batch.finished.update(range(n, size))
+    results: list = [None] * n
 
     def member(i: int) -> None:
         _local.batch, _local.member = batch, i
         try:
-            results[i] = run(scenario, members[i], rtol=rtol, engine="diffrax", solver=solver)
+            results[i] = run(scenario, overrides[i], rtol=rtol, engine="diffrax", solver=solver)
         except Exception as exc:  # noqa: BLE001 - returned to the caller, per member
             results[i] = exc
         finally:
             batch.finish(i)
 
-    threads = [threading.Thread(target=member, args=(i,), daemon=True) for i in range(size)]
+    threads = [threading.Thread(target=member, args=(i,), daemon=True) for i in range(n)]
     for th in threads:
         th.start()
     try:
@@ -505,7 +507,7 @@ def _run_chunk(scenario: str, overrides: list, rtol: float, solver: str, size: i
         raise
     for th in threads:
         th.join()
-    return results[: len(overrides)]
+    return results
 
 
 # --- free acceleration (§2.3.2) on the compiled path -------------------------------------

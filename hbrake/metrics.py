@@ -57,16 +57,17 @@ class RunView:
 
     @cached_property
     def braking(self) -> pd.DataFrame:
-        """Samples from the brake to the stop."""
-        f = self.frame
-        return f[(f.time_s >= self.t_brake) & (f.time_s <= self.t_stop)]
+        """Samples from the brake to the stop (the frame's times increase: a slice of rows)."""
+        t = self.frame.time_s.to_numpy()
+        first, end = np.searchsorted(t, self.t_brake, "left"), np.searchsorted(t, self.t_stop, "right")
+        return self.frame.iloc[first:end]
 
     @cached_property
     def before(self) -> pd.DataFrame:
         """Samples before the brake: those strictly before it, else (a brake at the very
         start) its left limit."""
         pre = self.sampled_before
-        strictly = pre[pre.time_s < self.t_brake]
+        strictly = pre.iloc[: np.searchsorted(pre.time_s.to_numpy(), self.t_brake, "left")]
         return strictly if len(strictly) else pre
 
     def state(self, y: np.ndarray, name: str) -> float:

@@ -169,8 +169,11 @@ def _row(result) -> dict:
 
 def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rtol: float, worker: str):
     """A chunk on the compiled path: the samples whose drives share a structure (the same
-    discrete settings) solved together (:func:`hbrake.fast.run_batch`), each group in the
-    order of its first sample; a sample's ``wall_s`` is its group's wall time over its size.
+    discrete settings) are solved together (:func:`hbrake.fast.run_batch`, padded to a power
+    of two members: a few compiled sizes serve every group), a sample alone is run as
+    ``run(..., engine="diffrax")``; a sample's ``wall_s`` is its group's wall time over its
+    size. Each structure is compiled once per process (and cached on disk), so a sweep over
+    many option combinations pays a compilation for each.
 
     The groups depend only on the chunk's samples, so the table does not depend on the
     number of workers.
@@ -191,16 +194,33 @@ def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rt
     for group in groups.values():
         start = time.perf_counter()
         members = [{**fixed, **inputs} for _, inputs in group]
-        try:
-            results = fast.run_batch(scenario, members, rtol=rtol)
-        except ValueError:  # the drives' structures parted on the way: each on its own
-            results = [fast.run_batch(scenario, [m], rtol=rtol)[0] for m in members]
+        alone = len(members) == 1
+        results = [_alone(scenario, members[0], rtol)] if alone else _batch(scenario, members, rtol)
         wall = (time.perf_counter() - start) / len(group)
         out.extend(
             {"sample": k, **_row(r), "wall_s": wall, "worker": worker}
             for (k, _), r in zip(group, results, strict=True)
         )
     return out
+
+
+def _alone(scenario: str, inputs: dict, rtol: float):
+    """``run(..., engine="diffrax")`` of one sample, or the exception that ended it."""
+    try:
+        return scenarios.run(scenario, inputs, rtol=rtol, engine="diffrax")
+    except Exception as exc:  # noqa: BLE001 - a failed sample is a row
+        return exc
+
+
+def _batch(scenario: str, members: list[dict], rtol: float) -> list:
+    """:func:`hbrake.fast.run_batch` of ``members``, padded to a power of two."""
+    from hbrake import fast
+
+    size = 1 << (len(members) - 1).bit_length()
+    try:
+        return fast.run_batch(scenario, members, rtol=rtol, chunk=size)
+    except ValueError:  # the drives' structures parted on the way: each on its own
+        return [_alone(scenario, m, rtol) for m in members]
 
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
