@@ -211,6 +211,17 @@ def _finite(v) -> bool:
 # --- data files -------------------------------------------------------------------------
 
 
+def file_mode(path: Path) -> int:
+    """Permission bits for a file written onto ``path``: the existing file's, else what a new
+    file gets under the process's umask (a temporary file is created 0600)."""
+    try:
+        return os.stat(path).st_mode & 0o7777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
 _TOML_READ: dict[tuple[str, int, int], dict] = {}
 """What each data file gave, by (path, modification time, size)."""
 

@@ -64,7 +64,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
-from hbrake._validate import DataFileError, ParameterError
+from hbrake._validate import DataFileError, ParameterError, file_mode
 from hbrake.drive import SimulationError
 from hbrake.scenarios import SCENARIOS, entries, resolve, run
 
@@ -307,13 +307,7 @@ class _Output:
                 os.fsync(fh.fileno())
             fh.close()
             if self.tmp is not None:
-                try:
-                    mode = os.stat(self.path).st_mode & 0o7777
-                except FileNotFoundError:
-                    umask = os.umask(0)
-                    os.umask(umask)
-                    mode = 0o666 & ~umask
-                os.chmod(self.tmp, mode)
+                os.chmod(self.tmp, file_mode(self.path))
                 os.replace(self.tmp, self.path)
                 self.tmp = None
         except OSError as exc:
@@ -781,10 +775,11 @@ def _sweep_parser(sub, scen: str) -> None:
 
     w = sub.add_parser(
         "sweep",
-        help="run a scenario over a design of its plausible inputs (Dask) into a table",
+        help="run a scenario over a design of its inputs (Dask) into a table",
         description=textwrap.fill(
             "Run one scenario over a sample of its inputs: by default every register input it uses "
-            "(`hbrake params`), over its plausible range, except the output windows marked sweep = false; "
+            "(`hbrake params`), over its allowed range (--space plausible: its plausible range), except the "
+            "output windows marked sweep = false; "
             "thesis-stated inputs stay as stated unless named with --vary. One row per sample (inputs, "
             "status and cause, every metric, wall time) in a Parquet or CSV table, a manifest beside it. "
             "Runs on Dask: a local cluster of one single-threaded worker per core (--workers K), an "

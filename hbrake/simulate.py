@@ -142,7 +142,15 @@ def _compiled_segment(
         check_domain(drive, ends[1:], y[:, None], on_boundary=True)
     if result not in (diffrax.RESULTS.successful, diffrax.RESULTS.event_occurred):
         check_domain(drive, ends[1:], y[:, None])
-        raise SimulationError(f"solver failed at t = {t:.6g} s ({state_text(drive, y)}): {result}")
+        # No physical cause at the end state (it is not finite, say): the reference path from the
+        # segment's start names the cause (it raises), or the compiled failure is reported.
+        _scipy_segment(phase, drive, y0, t0, t1, crossings, DEFAULT_RTOL["scipy"])
+        reason = str(result).split(". ")[0].strip().rstrip(".")
+        start = state_text(drive, np.asarray(y0))
+        raise SimulationError(
+            f"compiled solver failed between t = {t0:.6g} and {t1:.6g} s ({start}): {reason}; "
+            "the reference engine (--engine scipy) runs this segment"
+        )
     return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
 
 

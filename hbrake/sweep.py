@@ -55,7 +55,7 @@ import pandas as pd
 
 from hbrake import metrics, scenarios
 from hbrake._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
-from hbrake._validate import ParameterError
+from hbrake._validate import ParameterError, file_mode
 from hbrake.simulate import DEFAULT_RTOL, ENGINES
 
 __all__ = [
@@ -292,6 +292,7 @@ def _atomic(path: Path, fill: Callable[[Path], None]) -> None:
     os.close(fd)
     try:
         fill(Path(tmp))
+        os.chmod(tmp, file_mode(path))
         os.replace(tmp, path)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -340,7 +341,7 @@ class _Journal:
     """The chunk files of a sweep in progress (``OUT.journal/chunk-NNNNNN.parquet``)."""
 
     def __init__(self, folder: Path, spec: dict, resume: bool):
-        self.folder = folder
+        self.folder, self.new = folder, not resume
         spec_file = folder / "spec.json"
         if resume:
             if not spec_file.is_file():
@@ -671,6 +672,11 @@ def run(
             _serial(tasks, done)
         elif tasks:
             _dask(tasks, done, workers or 0, scheduler, token)
+    except ParameterError:
+        # Refused before any sample ran (a scheduler that cannot be reached): no journal left.
+        if journal is not None and journal.new and not journal.done():
+            journal.remove()
+        raise
     except KeyboardInterrupt:
         result = _assemble(chunks, table, fs, chunk, spec)
         if out_path is not None:

@@ -101,3 +101,17 @@ def test_full_battery_runs_on_the_compiled_path(scenario, key):
     res = run(scenario, {key: "100"}, engine="diffrax", rtol=1e-6)
     assert _worst(res.metrics, run(scenario, {key: "100"}).metrics)[0] <= REFERENCE
     assert res.metrics["ledger_residual"] <= 1e-6
+
+
+def test_compiled_failure_names_the_reference_cause():
+    # An empty pack under a high power demand: the compiled step turns non-finite; the reference
+    # path from the segment's start names the physical cause, the same as the reference engine's.
+    from hbrake._validate import SimulationError
+
+    bad = {"foc.soc0": "1", "foc.P_max": "200000", "foc.T_max": "1000"}
+    with pytest.raises(SimulationError) as ref:
+        run("regen", bad)
+    with pytest.raises(SimulationError) as comp:
+        run("regen", bad, engine="diffrax")
+    assert str(comp.value) == str(ref.value)
+    assert "at t = 1.495 s: battery 1: the power demand exceeds" in str(comp.value)

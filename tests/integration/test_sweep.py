@@ -20,6 +20,7 @@ import pandas as pd
 import pytest
 
 from hbrake import cli, metrics, sweep
+from hbrake._validate import ParameterError
 
 ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
@@ -96,6 +97,22 @@ def test_compiled_engine_same_table_whatever_the_workers(serial):
     for name in RESULTS:
         ref = pytest.approx(serial[name].to_numpy(), rel=1e-3, abs=1e-9, nan_ok=True)
         assert alone[name].to_numpy() == ref, name
+
+
+def test_refused_scheduler_leaves_no_journal(tmp_path):
+    out = tmp_path / "z.parquet"
+    with pytest.raises(ParameterError, match="--scheduler 'nonsense'"):
+        sweep.run("plug", "lhs", 8, 1, out=out, scheduler="nonsense")
+    assert not sweep.journal_path(out).exists() and not out.exists()
+
+
+def test_output_files_get_the_umask_mode(tmp_path, serial):
+    umask = os.umask(0)
+    os.umask(umask)
+    out = tmp_path / "m.parquet"
+    sweep.run("plug", "grid", 2, 0, vary=["plug.soc0=50:60"], workers=0, out=out)
+    for path in (out, sweep.manifest_path(out)):
+        assert path.stat().st_mode & 0o777 == 0o666 & ~umask, path
 
 
 def test_files_manifest_and_load(tmp_path, serial, capsys):
