@@ -258,7 +258,8 @@ def solver_for(drive: Drive, solver: str) -> str:
     0.0002 % of the reference). Rodas5P against Kvaerno5 (:data:`KAPPA`), same process, one
     core, rtol 1e-6: hybrid 2,326 against 2,949 step attempts (a Rodas5P step ~50 µs, one
     Jacobian and one factorisation; a Kvaerno5 step ~120 µs, a Newton iteration at each
-    stage), 173 against 330 ms; regen 67 against 107 ms (benchmarks/run.py)."""
+    stage), 134.5 against 284.5 ms a run; regen 52.9 against 96.7 ms (benchmarks/run.py
+    --quick, idle machine); every metric within 0.001 % of the reference."""
     if solver != AUTO:
         return solver
     return "rodas5p" if drive.main is not None else "tsit5"

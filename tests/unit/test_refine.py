@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from hbrake.scenarios import _grid_min
+from hbrake.scenarios import _grid_min, _grid_mins
 from hbrake.simulate import Segment
 
 
@@ -67,3 +67,17 @@ def test_agrees_with_bounded_search():
 
 def test_nan_signal_gives_inf():
     assert _grid_min(_segment(lambda t: np.full(t.shape, np.nan)), "T_e_total_Nm", 1.0, 0.0, 1.0) == math.inf
+
+
+def test_searches_together_equal_each_alone():
+    # Several searches over two segments, run level by level together: each gives exactly what
+    # it gives on its own (the same sample times, the same values).
+    a, b = _segment(_oscillation), _segment(lambda t: 1e3 * np.sin(2 * math.pi * 120.0 * t) + 40.0 * t)
+    searches = [
+        (a, "T_e_total_Nm", 1.0, 0.3999, 0.4009),
+        (b, "T_e_total_Nm", 1.0, 0.0061, 0.0065),
+        (a, "T_e_total_Nm", -1.0, 0.3999, 0.4009),
+        (b, "T_e_total_Nm", -1.0, 0.001, 0.003),
+        (a, "T_e_total_Nm", 1.0, 0.2, 0.3),
+    ]
+    assert _grid_mins(searches) == [_grid_min(*s) for s in searches]
