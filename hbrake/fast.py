@@ -26,6 +26,13 @@ from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive
 from hbrake.machine import DqModel, SaturableDqModel, fixed_supply_rates
 
+XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
+"""XLA's CPU code generation for fusions, the older emitters (unless ``XLA_FLAGS`` already
+sets it; XLA reads it when JAX starts its CPU backend, at the first computation, so it must
+be set before that). Measured on the hybrid solve (Rodas5P): the compilation 8.8 → 2.9 s,
+Tsit5's 6.2 → 2.0 s, a run ~5 % slower (131.5 → 138.7 ms)."""
+if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {XLA_FLAG}".strip()
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_platforms", "cpu")
 

@@ -401,7 +401,7 @@ SIGNALS = {
     "i_s_aux_A": lambda o: (o["i_qs_aux"] ** 2 + o["i_ds_aux"] ** 2) ** 0.5,
 }
 """Output-table columns that are functions of the drive's outputs, and whose extremes the
-metrics locate on the solution (:func:`refine`), not on the output grid."""
+metrics locate on the solution (:class:`Peaks`), not on the output grid."""
 
 
 def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
@@ -564,7 +564,7 @@ Search = tuple[Segment, str, float, float, float]
 
 
 def _grid_min(seg: Segment, column: str, sign: float, lo: float, hi: float) -> float:
-    """Least value of ``sign`` × the column on ``[lo, hi]`` (:func:`_grid_mins` of one search)."""
+    """Least value of ``sign`` × the column on ``[lo, hi]`` (``_grid_mins`` of one search)."""
     return _grid_mins([(seg, column, sign, lo, hi)])[0]
 
 
@@ -612,7 +612,7 @@ class Peaks:
     the frame rows ``rows``, located on the solution.
 
     The grid's extreme brackets the true one between its neighbouring samples of the same
-    segment; a vectorised search on the segment's dense output (:func:`_grid_mins`) finds it
+    segment; a vectorised search on the segment's dense output (``_grid_mins``) finds it
     there. Until :meth:`locate` is called, a call returns the grid's extreme and records the
     search it needs; :meth:`locate` runs the recorded searches together, and from then on a
     call returns the located value (a search not recorded runs on its own).
