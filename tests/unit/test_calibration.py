@@ -77,6 +77,12 @@ def test_a_failing_point_is_far_and_recorded():
     assert ev.log[-1]["status"] == "failed" and "voltage_ratio" in ev.log[-1]["cause"]
 
 
+RESIMULATED = 1e-4
+"""Re-simulated residuals against the stored ones (relative). The compiled path's results move
+~1e-5 with XLA's code generation, not only with the model (measured: 7e-6 on regen_torque_peak
+when hbrake.fast.XLA_FLAG was introduced); the book prints them to 3 figures."""
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not STORED.is_file(), reason="no stored calibration (make sweeps)")
 def test_stored_calibration_resimulates():
@@ -89,7 +95,7 @@ def test_stored_calibration_resimulates():
     ev = C.Evaluator(pb_table, summary["rtol"], summary["engine"])
     r = ev.residuals(summary["best"]["point"])
     for k, v in summary["residuals_best"].items():
-        assert r[k] == pytest.approx(v, rel=1e-6, abs=1e-9), k
+        assert r[k] == pytest.approx(v, rel=RESIMULATED, abs=1e-9), k
     assert summary["fit_rms"]["calibrated"] <= summary["fit_rms"]["defaults"]
     assert math.isclose(summary["n_points"], len(points))
     assert set(summary["fit_rows"]).isdisjoint(summary["judge_rows"])
