@@ -25,6 +25,7 @@ from hbrake.battery import BatteryModel
 from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive
 from hbrake.machine import DqModel, SaturableDqModel, fixed_supply_rates
+from hbrake.simulate import DEFAULT_RTOL
 
 XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
 """XLA's CPU code generation for fusions, the older emitters (unless ``XLA_FLAGS`` already
@@ -429,7 +430,7 @@ class _Batch:
         max_steps = MAX_STEPS
         while True:
             sol = solve_batch(*batch, solver=solver, max_steps=max_steps)
-            if not bool(jax.numpy.any(sol.result == diffrax.RESULTS.max_steps_reached)):
+            if not (np.asarray(sol.result._value) == _MAX_STEPS_REACHED).any():
                 break
             if max_steps >= MAX_STEPS_LIMIT:
                 break
@@ -459,7 +460,7 @@ def run_batch(
     scenario: str,
     overrides: Sequence[dict | None],
     *,
-    rtol: float = 1e-6,
+    rtol: float = DEFAULT_RTOL["diffrax"],
     solver: str = AUTO,
     chunk: int = BATCH_CHUNK,
 ) -> list:

@@ -151,11 +151,7 @@ def run_chunk(
     out = []
     for k, inputs in samples:
         start = time.perf_counter()
-        try:
-            m = scenarios.run(scenario, {**fixed, **inputs}, rtol=rtol, engine=engine).metrics
-            row = {"status": STATUS_OK, "cause": "", **m}
-        except Exception as exc:  # a failed sample is a row with its cause, never a lost sweep
-            row = {"status": STATUS_FAILED, "cause": _one_line(exc)}
+        row = _row(_run_one(scenario, {**fixed, **inputs}, rtol, engine))
         out.append({"sample": k, **row, "wall_s": time.perf_counter() - start, "worker": worker})
     return out
 
@@ -194,8 +190,7 @@ def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rt
     for group in groups.values():
         start = time.perf_counter()
         members = [{**fixed, **inputs} for _, inputs in group]
-        alone = len(members) == 1
-        results = [_alone(scenario, members[0], rtol)] if alone else _batch(scenario, members, rtol)
+        results = _batch(scenario, members, rtol)
         wall = (time.perf_counter() - start) / len(group)
         out.extend(
             {"sample": k, **_row(r), "wall_s": wall, "worker": worker}
@@ -204,23 +199,27 @@ def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rt
     return out
 
 
-def _alone(scenario: str, inputs: dict, rtol: float):
-    """``run(..., engine="diffrax")`` of one sample, or the exception that ended it."""
+def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
+    """``run()`` of one sample, or the exception that ended it (a failed sample is a row with
+    its cause, never a lost sweep)."""
     try:
-        return scenarios.run(scenario, inputs, rtol=rtol, engine="diffrax")
-    except Exception as exc:  # noqa: BLE001 - a failed sample is a row
+        return scenarios.run(scenario, inputs, rtol=rtol, engine=engine)
+    except Exception as exc:  # noqa: BLE001 - returned, becomes the row's cause
         return exc
 
 
 def _batch(scenario: str, members: list[dict], rtol: float) -> list:
-    """:func:`hbrake.fast.run_batch` of ``members``, padded to a power of two."""
+    """:func:`hbrake.fast.run_batch` of ``members``, padded to a power of two (one member: an
+    unbatched ``run()``)."""
     from hbrake import fast
 
+    if len(members) == 1:
+        return [_run_one(scenario, members[0], rtol, "diffrax")]
     size = 1 << (len(members) - 1).bit_length()
     try:
         return fast.run_batch(scenario, members, rtol=rtol, chunk=size)
     except ValueError:  # the drives' structures parted on the way: each on its own
-        return [_alone(scenario, m, rtol) for m in members]
+        return [_run_one(scenario, m, rtol, "diffrax") for m in members]
 
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
