@@ -1,21 +1,29 @@
 """Benchmark ``hbrake sweep``: the same hybrid LHS sweep in this process and on 2 Dask workers.
 
-Prints, for each engine, the wall time of :func:`hbrake.sweep.run` (the cluster's start and
-close included), the sum of the samples' own wall times, the speedup of 2 workers over the
-serial run, and the overhead per task:
+The serial run (:func:`hbrake.sweep.run` with ``workers=0``) has this process pinned to one
+core, its best (XLA's CPU thread pool then has one thread instead of two handing the work
+over). The pin is lifted, then the 2-worker run: the sweep's own local cluster
+(:func:`hbrake.sweep.local_cluster`: pinned workers, :func:`hbrake.sweep.dask_setup`), started
+here so that Dask's task stream can be recorded, and :func:`hbrake.sweep.run` submitting to it
+(``scheduler=``); its wall time is the cluster's start + the sweep + the close.
 
-* serial: ``(wall − Σ sample) / tasks`` (building the table, the progress, the journal);
-* 2 workers: ``(2 · wall − Σ sample) / tasks``: the time the two workers are not simulating,
-  per task (cluster start and close, scheduling, transfer, the tail when one worker is idle);
-  then without the cluster's start and close (measured on their own, the same
-  :func:`hbrake.sweep.local_cluster`) and without the tail (the busier worker's extra
-  simulating time, during which the other has no task left), both paid once a sweep: what
-  remains is Dask's cost per task (scheduling, transfer, the journal).
+Prints, per run: wall time, the sum of the samples' own wall times (``wall_s``: all of a
+task's work, the imports and tracing of a worker's first task included), the time a sample
+takes; the speedup (serial wall / 2-worker wall); and, from the task stream, Dask's overhead
+per task, measured, not inferred:
+
+* ``gap``: on each worker, the time between the end of one task and the start of its next
+  (scheduling, sending the result, receiving the next task) plus the stream's non-compute
+  actions (transfer, deserialisation), summed over the workers, per task;
+* ``in task, not in a sample``: a task's compute time that is not in its samples' wall
+  times (the call into ``run_chunk``, the rows);
+* ``lead`` and ``tail``: once a sweep, the time before a worker's first task (the client's
+  connection, the submission) and after its last (the other worker still running).
 
 The per-sample time on the workers against the serial one says how much the two processes
 slow each other down on this machine (shared caches and memory bandwidth, the scheduler and
-the nannies on the same two cores), the part of a shortfall in speedup that is not Dask's
-per-task cost.
+the client on the same two cores) and how much each worker's first task costs (every worker
+traces and loads the compiled solve once).
 
 The two tables are checked identical (inputs, status and metrics). Run with
 ``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
@@ -39,27 +47,58 @@ import pandas as pd
 from hbrake import sweep
 
 
-def _measure(label: str, **kw) -> tuple[pd.DataFrame, float]:
-    print(f"{label}:", file=sys.stderr)
-    start = time.perf_counter()
-    frame = sweep.run(**kw, progress=sweep.Progress(sys.stderr))
-    return frame, time.perf_counter() - start
-
-
-def _cluster_lifecycle(workers: int) -> float:
-    """Seconds to start and close the sweep's local cluster (best of 2)."""
-    best = math.inf
-    for _ in range(2):
+def _serial(**kw) -> tuple[pd.DataFrame, float]:
+    """The serial run with this process pinned to one core (lifted afterwards)."""
+    cpus = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cpus)})
+    print("serial (one core):", file=sys.stderr)
+    try:
         start = time.perf_counter()
-        sweep.local_cluster(workers).close()
-        best = min(best, time.perf_counter() - start)
-    return best
+        frame = sweep.run(workers=0, progress=sweep.Progress(sys.stderr), **kw)
+        return frame, time.perf_counter() - start
+    finally:
+        os.sched_setaffinity(0, cpus)
 
 
-def _tail(frame: pd.DataFrame) -> float:
-    """The busier worker's simulating time beyond the other's (s)."""
-    per = frame.groupby("worker")["wall_s"].sum()
-    return float(per.max() - per.min())
+def _on_cluster(workers: int, **kw) -> tuple[pd.DataFrame, dict, list[dict]]:
+    """The sweep on a local cluster started here; its phases' times and the task stream."""
+    from distributed import Client, get_task_stream
+
+    print(f"{workers} workers:", file=sys.stderr)
+    t0 = time.perf_counter()
+    cluster = sweep.local_cluster(workers)
+    client = Client(cluster)
+    t1 = time.perf_counter()
+    with get_task_stream(client) as stream:
+        w0 = time.time()
+        frame = sweep.run(scheduler=cluster.scheduler_address, progress=sweep.Progress(sys.stderr), **kw)
+        w1 = time.time()
+    t2 = time.perf_counter()
+    client.close()
+    cluster.close()
+    t3 = time.perf_counter()
+    times = {"start": t1 - t0, "sweep": t2 - t1, "close": t3 - t2, "wall": t3 - t0, "w0": w0, "w1": w1}
+    return frame, times, stream.data
+
+
+def _stream(data: list[dict], w0: float, w1: float) -> dict:
+    """Dask's overhead per worker, summed (s), from the task stream."""
+    per: dict[str, list] = {}
+    other = 0.0
+    for task in data:
+        for s in task["startstops"]:
+            if s["action"] == "compute":
+                per.setdefault(task["worker"], []).append((s["start"], s["stop"]))
+            else:
+                other += s["stop"] - s["start"]
+    gap = lead = tail = compute = 0.0
+    for spans in per.values():
+        spans.sort()
+        gap += sum(b[0] - a[1] for a, b in zip(spans, spans[1:], strict=False))
+        lead += spans[0][0] - w0
+        tail += w1 - spans[-1][1]
+        compute += sum(b - a for a, b in spans)
+    return {"gap": gap + other, "lead": lead, "tail": tail, "compute": compute, "tasks": len(data)}
 
 
 def main() -> None:
@@ -91,36 +130,35 @@ def main() -> None:
     tasks = math.ceil(args.n / sweep.CHUNK)
     print(
         f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {args.engine} engine, "
-        f"options {args.options}, "
-        f"{tasks} tasks of {sweep.CHUNK}, "
+        f"options {args.options}, {tasks} tasks of {sweep.CHUNK}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}"
     )
-    serial, t_serial = _measure("serial", workers=0, **common)
-    dask2, t_dask = _measure("2 workers", workers=2, **common)
-    t_cluster = _cluster_lifecycle(2)
+    serial, t_serial = _serial(**common)
+    dask2, times, data = _on_cluster(2, **common)
+    st = _stream(data, times["w0"], times["w1"])
     same = serial.drop(columns=["wall_s", "worker"]).equals(dask2.drop(columns=["wall_s", "worker"]))
-    rows = []
-    for label, frame, wall, k in (("serial", serial, t_serial, 1), ("2 workers", dask2, t_dask, 2)):
-        busy = float(frame.wall_s.sum())
-        rows.append(
-            {
-                "engine": label,
-                "wall_s": wall,
-                "sum_samples_s": busy,
-                "per_sample_ms": 1e3 * busy / len(frame),
-                "overhead_per_task_ms": 1e3 * (k * wall - busy) / tasks,
-                "per_task_dask_ms": 1e3 * (k * (wall - t_cluster) - busy - _tail(frame)) / tasks
-                if k > 1
-                else None,
-                "failed": int((frame.status != "ok").sum()),
-            }
-        )
-    table = pd.DataFrame(rows).set_index("engine")
-    print(table.to_string(float_format=lambda x: f"{x:.4g}"))
-    print(f"speedup (serial wall / 2-worker wall): {t_serial / t_dask:.3g}x")
-    print(f"local cluster start + close: {t_cluster:.2f} s; tail: {_tail(dask2):.2f} s")
-    slow = rows[1]["per_sample_ms"] / rows[0]["per_sample_ms"]
-    print(f"per-sample time on the workers / serial: {slow:.3f}")
+    rows = [
+        {
+            "run": label,
+            "wall_s": wall,
+            "sum_samples_s": f.wall_s.sum(),
+            "per_sample_ms": 1e3 * f.wall_s.mean(),
+        }
+        for label, f, wall in (("serial", serial, t_serial), ("2 workers", dask2, times["wall"]))
+    ]
+    print(pd.DataFrame(rows).set_index("run").to_string(float_format=lambda x: f"{x:.4g}"))
+    print(f"speedup (serial wall / 2-worker wall): {t_serial / times['wall']:.3f}x")
+    print(
+        f"2 workers: cluster start {times['start']:.2f} s, sweep {times['sweep']:.2f} s, "
+        f"close {times['close']:.2f} s"
+    )
+    print(
+        f"Dask's overhead per task (task stream, {st['tasks']} tasks): gap {1e3 * st['gap'] / tasks:.2f} ms; "
+        f"in task, not in a sample {1e3 * (st['compute'] - dask2.wall_s.sum()) / tasks:.2f} ms"
+    )
+    print(f"once a sweep, summed over the workers: lead {st['lead']:.2f} s, tail {st['tail']:.2f} s")
+    print(f"serial: time outside the samples {1e3 * (t_serial - serial.wall_s.sum()) / tasks:.2f} ms a task")
+    print(f"per-sample time on the workers / serial: {dask2.wall_s.mean() / serial.wall_s.mean():.3f}")
     print(f"tables identical (inputs, status, metrics): {same}")
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 

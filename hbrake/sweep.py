@@ -167,36 +167,36 @@ def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rt
     """A chunk on the compiled path: the samples whose drives share a structure (the same
     discrete settings) are solved together (:func:`hbrake.fast.run_batch`, padded to a power
     of two members: a few compiled sizes serve every group), a sample alone is run as
-    ``run(..., engine="diffrax")``; a sample's ``wall_s`` is its group's wall time over its
-    size. Each structure is compiled once per process (and cached on disk), so a sweep over
-    many option combinations pays a compilation for each.
+    ``run(..., engine="diffrax")``. A sample's ``wall_s`` is the time its grouping took (for
+    the chunk's first sample, the imports too) plus its group's wall time over its size: the
+    chunk's wall times add up to the time the chunk took. Each structure is compiled once per
+    process (and cached on disk), so a sweep over many option combinations pays a compilation
+    for each.
 
     The groups depend only on the chunk's samples, so the table does not depend on the
     number of workers.
     """
+    start = time.perf_counter()
     import jax
 
     from hbrake import fast
 
     groups: dict[Any, list[tuple[int, dict]]] = {}
-    out = []
+    rows, walls = {}, {}
     for k, inputs in samples:
         try:
             drive = scenarios.build(scenario, scenarios.resolve(scenario, {**fixed, **inputs}))
         except Exception as exc:  # noqa: BLE001 - a bad sample is a failed row
-            out.append({"sample": k, **_row(exc), "wall_s": 0.0, "worker": worker})
-            continue
-        groups.setdefault(jax.tree_util.tree_structure(fast.device(drive)), []).append((k, inputs))
+            rows[k] = _row(exc)
+        else:
+            groups.setdefault(jax.tree_util.tree_structure(fast.device(drive)), []).append((k, inputs))
+        walls[k], start = time.perf_counter() - start, time.perf_counter()
     for group in groups.values():
-        start = time.perf_counter()
-        members = [{**fixed, **inputs} for _, inputs in group]
-        results = _batch(scenario, members, rtol)
-        wall = (time.perf_counter() - start) / len(group)
-        out.extend(
-            {"sample": k, **_row(r), "wall_s": wall, "worker": worker}
-            for (k, _), r in zip(group, results, strict=True)
-        )
-    return out
+        results = _batch(scenario, [{**fixed, **inputs} for _, inputs in group], rtol)
+        share, start = (time.perf_counter() - start) / len(group), time.perf_counter()
+        for (k, _), r in zip(group, results, strict=True):
+            rows[k], walls[k] = _row(r), walls[k] + share
+    return [{"sample": k, **rows[k], "wall_s": walls[k], "worker": worker} for k, _ in samples]
 
 
 def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
@@ -224,27 +224,27 @@ def _batch(scenario: str, members: list[dict], rtol: float) -> list:
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
     """Rows of ``records`` in the sweep's column order and types (inputs from ``table``)."""
-    names = metric_names()
-    raw = pd.DataFrame.from_records(
-        records, columns=["sample", "status", "cause", *names, "wall_s", "worker"]
-    )
-    raw = raw.sort_values("sample", kind="stable").reset_index(drop=True)
-    k = raw["sample"].to_numpy(np.int64)
+    rows = sorted(records, key=lambda r: r["sample"])
+    k = np.array([r["sample"] for r in rows], dtype=np.int64)
     cols: dict[str, Any] = {"sample": k, "chunk": k // chunk}
     for f in fs:
         cols[f.name] = table[f.name].to_numpy()[k]
-    cols["status"] = raw["status"].astype("str").to_numpy()
-    cols["cause"] = raw["cause"].fillna("").astype("str").to_numpy()
-    for name in names:
-        cols[name] = pd.to_numeric(raw[name], errors="coerce").astype("float64").to_numpy()
-    cols["wall_s"] = raw["wall_s"].astype("float64").to_numpy()
-    cols["worker"] = raw["worker"].astype("str").to_numpy()
+    cols["status"] = np.array([str(r["status"]) for r in rows], dtype=object)
+    cols["cause"] = np.array([c if isinstance(c := r.get("cause"), str) else "" for r in rows], dtype=object)
+    for name in [*metric_names(), "wall_s"]:
+        cols[name] = np.array([_number(r.get(name)) for r in rows], dtype=np.float64)
+    cols["worker"] = np.array([str(r["worker"]) for r in rows], dtype=object)
     out = pd.DataFrame(cols)
     for f in fs:
         out[f.name] = out[f.name].astype("str" if f.levels else "float64")
     for c in ("status", "cause", "worker"):
         out[c] = out[c].astype("str")
     return out
+
+
+def _number(x: Any) -> float:
+    """A metric's value as a float, NaN for a missing or non-numeric one."""
+    return float(x) if isinstance(x, int | float | np.number) else math.nan
 
 
 # --- the specification, journal and manifest --------------------------------------------
@@ -464,16 +464,42 @@ def _workers_ignore_ctrl_c():
         signal.signal(signal.SIGINT, previous)
 
 
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+def dask_setup(worker) -> None:
+    """Dask's preload hook, run by each local worker process as it starts
+    (``preload=["hbrake.sweep"]`` in :func:`local_cluster`; it also imports this module there,
+    before the first task): the process, all its threads, is pinned to one CPU, ``name``
+    modulo the CPUs it may use (Linux; elsewhere, or for a worker not named by a number,
+    nothing). Why: XLA's CPU client sizes its thread pool by the CPUs the process may use and
+    hands a compiled solve's work between those threads, which spin while they wait; two
+    unpinned worker processes on 2 cores then took 157 ms a hybrid sample (batched), one pinned
+    worker 97 ms (measured, 80 samples). The scipy path is not changed by it (1.20 s a sample
+    pinned or not, measured)."""
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_setaffinity") else []
+    if not cpus or not isinstance(worker.name, int):
+        return
+    cpu = {cpus[worker.name % len(cpus)]}
+    for tid in os.listdir("/proc/self/task"):
+        with contextlib.suppress(OSError):  # a thread that ended meanwhile
+            os.sched_setaffinity(int(tid), cpu)
+
+
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
 """Dask configuration of the local workers. The statistical profiler (on by default: it samples
 the task thread's stack every 10 ms, for the dashboard) is off: measured on 160 hybrid samples
-on 2 workers, the time a sample takes fell from 1.265 to 1.182 s (serial: 1.120 s)."""
+on 2 workers, the time a sample takes fell from 1.265 to 1.182 s (serial: 1.120 s). Dask's
+``MALLOC_TRIM_THRESHOLD_=65536`` (glibc returns freed memory to the system at once, for
+workers that hold data; a sweep's tasks hold little) is not set: a compiled hybrid sample on
+2 warm pinned workers took 113.5 ms with it, 107 ms without (a plain pinned process: 97 ms
+without, 108 ms with it); the scipy path is not changed by it."""
 
 
 def local_cluster(workers: int):
     """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
-    with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`) and without the workers' statistical
-    profiler (:data:`WORKER_CONFIG`)."""
+    with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without the workers' statistical
+    profiler (:data:`WORKER_CONFIG`), each pinned to a CPU (:func:`dask_setup`)."""
     import dask
     from distributed import LocalCluster
 
@@ -486,6 +512,7 @@ def local_cluster(workers: int):
                 processes=True,
                 dashboard_address=":0",  # any free port: the default 8787 may be taken
                 silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
+                preload=[__name__],  # dask_setup: each worker pinned to a CPU
             )
     except BaseException:  # e.g. Ctrl-C just after the start: the workers are not left behind
         if cluster is not None:

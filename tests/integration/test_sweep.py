@@ -78,11 +78,18 @@ def test_failed_sample_is_a_row_with_its_cause():
     assert "\n" not in out.cause[0] and out.drop(columns=["cause"]).loc[0, sweep.metric_names()].isna().all()
 
 
-def test_compiled_engine_solves_a_chunk_together_with_failed_rows():
+def test_compiled_engine_solves_a_chunk_together_with_failed_rows(monkeypatch):
+    from hbrake import fast
+
+    batches, run_batch = [], fast.run_batch
+    monkeypatch.setattr(fast, "run_batch", lambda s, m, **kw: batches.append(len(m)) or run_batch(s, m, **kw))
+    start = time.perf_counter()
     out = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0, engine="diffrax", rtol=1e-6)
+    elapsed = time.perf_counter() - start
     assert list(out.status) == ["failed", "ok", "ok"]
     assert out.cause[0].startswith("SimulationError: at t = 0 s: no loaded steady state")
-    assert out.loc[1:, "wall_s"].nunique() == 1  # one batch: its wall time shared
+    assert batches == [3]  # one structure: solved together (the first fails at its start)
+    assert 0 < out.wall_s.sum() <= elapsed and (out.wall_s > 0).all()  # the chunk's time, shared out
     reference = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0)
     for name in RESULTS:
         ours, ref = out.loc[1:, name].to_numpy(), reference.loc[1:, name].to_numpy()
@@ -343,17 +350,35 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
     assert doc["status"] == "complete" and doc["failed"] == 8
 
 
-def test_local_workers_ignore_ctrl_c_and_run_without_the_statistical_profiler():
+def _cpus_of_threads(dask_worker) -> tuple:
+    """The worker's name, the CPU sets of its threads and of a thread started now."""
+    box: dict = {}
+    later = threading.Thread(target=lambda: box.update(cpus=os.sched_getaffinity(0)))
+    later.start()
+    later.join()
+    threads = {frozenset(os.sched_getaffinity(int(t))) for t in os.listdir("/proc/self/task")}
+    return dask_worker.name, threads, box["cpus"]
+
+
+def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned():
     import dask
     from distributed import Client
 
     before = signal.getsignal(signal.SIGINT)
-    cluster = sweep.local_cluster(1)
+    cpus = sorted(os.sched_getaffinity(0))
+    cluster = sweep.local_cluster(2)
     try:
         with Client(cluster) as client:
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
             ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+            trim = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+            pinned = list(client.run(_cpus_of_threads).values())
         assert set(flags.values()) == {False} and set(ignored.values()) == {True}
+        assert set(trim.values()) == {os.environ.get("MALLOC_TRIM_THRESHOLD_")}  # Dask's 65536 not set
+        assert sorted(name for name, _, _ in pinned) == [0, 1]
+        for name, threads, later in pinned:  # every thread, and those started later, on one CPU
+            assert threads == {frozenset({cpus[name % len(cpus)]})} and later == {cpus[name % len(cpus)]}
     finally:
         cluster.close()
     assert signal.getsignal(signal.SIGINT) is before  # this process: restored
+    assert sorted(os.sched_getaffinity(0)) == cpus  # and not pinned
