@@ -483,29 +483,40 @@ def dask_setup(worker) -> None:
             os.sched_setaffinity(int(tid), cpu)
 
 
-WORKER_CONFIG = {
+CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
 }
-"""Dask configuration of the local workers. The statistical profiler (on by default: it samples
-the task thread's stack every 10 ms, for the dashboard) is off: measured on 160 hybrid samples
-on 2 workers, the time a sample takes fell from 1.265 to 1.182 s (serial: 1.120 s). Dask's
-``MALLOC_TRIM_THRESHOLD_=65536`` (glibc returns freed memory to the system at once, for
-workers that hold data; a sweep's tasks hold little) is not set: a compiled hybrid sample on
-2 warm pinned workers took 113.5 ms with it, 107 ms without (a plain pinned process: 97 ms
-without, 108 ms with it); the scipy path is not changed by it."""
+"""Dask configuration of the local cluster (its scheduler and nannies, in this process, and
+its workers), for CPU-bound tasks that hold little data, on a machine the sweep fills:
+
+* the workers' statistical profiler (on by default: it samples the task thread's stack every
+  10 ms, for the dashboard) is off: measured on 160 hybrid samples on 2 workers, the time a
+  sample takes fell from 1.265 to 1.182 s (serial: 1.120 s);
+* Dask's ``MALLOC_TRIM_THRESHOLD_=65536`` (glibc returns freed memory to the system at once,
+  for workers that hold data) is not set: a compiled hybrid sample on 2 warm pinned workers
+  took 113.5 ms with it, 107 ms without (a plain pinned process: 97 ms without, 108 ms with
+  it); the scipy path is not changed by it;
+* the event loops' tick (20 ms by default; it measures how long a loop was blocked), the
+  system monitor (500 ms) and the memory monitor (100 ms) run less often: an idle 2-worker
+  cluster took 3.65 % of a core in this process and 1.8 % in each worker, now 1.0 % and
+  0.4 % (measured over 20 s), time the tasks get back; the memory limit is then checked
+  every second."""
 
 
 def local_cluster(workers: int):
     """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
     with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without the workers' statistical
-    profiler (:data:`WORKER_CONFIG`), each pinned to a CPU (:func:`dask_setup`)."""
+    profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU (:func:`dask_setup`)."""
     import dask
     from distributed import LocalCluster
 
     cluster = None
     try:
-        with _workers_ignore_ctrl_c(), dask.config.set(WORKER_CONFIG):
+        with _workers_ignore_ctrl_c(), dask.config.set(CLUSTER_CONFIG):
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,

@@ -360,6 +360,10 @@ def _cpus_of_threads(dask_worker) -> tuple:
     return dask_worker.name, threads, box["cpus"]
 
 
+def _tick_ms(dask_worker=None, dask_scheduler=None) -> float:
+    return float((dask_worker or dask_scheduler).periodic_callbacks["tick"].callback_time)
+
+
 def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned():
     import dask
     from distributed import Client
@@ -372,9 +376,11 @@ def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
             ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
             trim = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+            ticks = {*client.run(_tick_ms).values(), client.run_on_scheduler(_tick_ms)}
             pinned = list(client.run(_cpus_of_threads).values())
         assert set(flags.values()) == {False} and set(ignored.values()) == {True}
         assert set(trim.values()) == {os.environ.get("MALLOC_TRIM_THRESHOLD_")}  # Dask's 65536 not set
+        assert ticks == {1000.0}  # the scheduler's and the workers' event-loop tick: every second
         assert sorted(name for name, _, _ in pinned) == [0, 1]
         for name, threads, later in pinned:  # every thread, and those started later, on one CPU
             assert threads == {frozenset({cpus[name % len(cpus)]})} and later == {cpus[name % len(cpus)]}
