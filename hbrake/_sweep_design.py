@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from hbrake import scenarios
-from hbrake._validate import MAX_SAMPLES, ParameterError
+from hbrake._validate import MAX_SAMPLES, ParameterError, parse_float
 
 DESIGNS = ("morris", "saltelli", "lhs", "sobol-seq", "grid")
 """The designs of ``hbrake sweep --design`` (:func:`unit_design`)."""
@@ -111,7 +111,7 @@ def _parse_vary(scenario: str, text: str, ent: dict, space: str = "register") ->
     if sep:
         lo_text, colon, hi_text = bounds.partition(":")
         try:
-            low, high = float(lo_text), float(hi_text)
+            low, high = parse_float(lo_text), parse_float(hi_text)
         except ValueError:
             low = high = math.nan
         if not colon or not (math.isfinite(low) and math.isfinite(high)):

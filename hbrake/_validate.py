@@ -97,6 +97,14 @@ def _in_range(name, shown, x, low, high, low_open, high_open, unit, allow_inf) -
     return x
 
 
+def parse_float(text: str) -> float:
+    """``float(text)`` without Python's digit separators: ``'5_0'`` is not a number (``float``
+    reads it as 50). Raises ``ValueError``."""
+    if "_" in text:
+        raise ValueError(f"digit separators in {text!r}")
+    return float(text)
+
+
 def number(
     name: str,
     value,
@@ -137,7 +145,7 @@ def check_range(
     """As :func:`number`, but a string (command line, CSV cell) is parsed as a number first."""
     if isinstance(value, str):
         try:
-            x = float(value)
+            x = parse_float(value)
         except ValueError:
             raise ParameterError(f"{name} = {show(value)} is not a number") from None
         return _in_range(name, show(value), x, low, high, low_open, high_open, unit, allow_inf)

@@ -24,7 +24,16 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from hbrake._validate import DATA_DIR, DataFileError, ParameterError, number, read_toml, show, text
+from hbrake._validate import (
+    DATA_DIR,
+    DataFileError,
+    ParameterError,
+    number,
+    parse_float,
+    read_toml,
+    show,
+    text,
+)
 
 REGISTER = DATA_DIR / "assumptions.toml"
 THESIS_INPUTS = DATA_DIR / "scenario_thesis.toml"
@@ -270,7 +279,7 @@ class Entry:
         if isinstance(text, bool):
             raise ParameterError(f"{self.name} = {show(text)} is not a number (allowed {self.allowed})")
         try:
-            x = float(text)
+            x = parse_float(text) if isinstance(text, str) else float(text)
         except (TypeError, ValueError, OverflowError):
             raise ParameterError(
                 f"{self.name} = {show(text)} is not a number (allowed {self.allowed})"

@@ -465,14 +465,7 @@ def calibrate(
 
 def solvers(engine: str) -> dict[str, str]:
     """The solver each scenario's runs use on ``engine`` (the compiled path's ``auto``)."""
-    if engine != "diffrax":
-        return {s: "lsoda" for s in robustness.SCENARIO_ORDER}
-    from hbrake import fast
-
-    return {
-        s: fast.solver_for(scenarios.build(s, scenarios.resolve(s)), fast.AUTO)
-        for s in robustness.SCENARIO_ORDER
-    }
+    return {s: scenarios.solver_name(s, engine) for s in robustness.SCENARIO_ORDER}
 
 
 # --- tables and the figure for the book --------------------------------------------------

@@ -32,9 +32,11 @@ Output:
   before simulating, written to a temporary file and renamed), except that the figure
   cannot go to standard output and the file name must end in a format matplotlib writes
   (``.svg``, ``.png``, ``.pdf``, ...).
-* ``run --json`` prints one JSON object (:func:`run_document`): the hbrake version, the
-  scenario, the resolved inputs and their units, the ``--set`` overrides, the metrics and,
-  from :data:`hbrake.metrics.REGISTRY`, each metric's unit and meaning. ``compare --json``
+* ``run`` prints a line ``# SCENARIO: engine E, solver S, rtol R``, then the metrics, one
+  per line. ``run --json`` prints one JSON object (:func:`run_document`): the hbrake
+  version, the scenario, the engine, its solver and tolerance, the resolved inputs and
+  their units, the ``--set`` overrides, the metrics and, from
+  :data:`hbrake.metrics.REGISTRY`, each metric's unit and meaning. ``compare --json``
   prints the comparison table as rows (:func:`compare_document`). Every row of ``compare``
   (text, JSON, CSV) carries its kind (simulation input, model identity, substantive) and the
   rule of its verdict; JSON and CSV also the reason for the kind. The counts printed count
@@ -66,7 +68,8 @@ from typing import IO, Any
 
 from hbrake._validate import DataFileError, ParameterError, file_mode
 from hbrake.drive import SimulationError
-from hbrake.scenarios import SCENARIOS, entries, resolve, run
+from hbrake.scenarios import SCENARIOS, entries, resolve, run, solver_name
+from hbrake.simulate import DEFAULT_RTOL
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_PIPE, EXIT_INTERRUPT = 0, 1, 2, 141, 130
 
@@ -340,7 +343,8 @@ def _no_csv_with_json(args) -> None:
 def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> dict:
     """The JSON object of ``hbrake run --json``.
 
-    Keys: ``hbrake`` (the version), ``scenario``, ``engine``, ``inputs`` (every resolved input,
+    Keys: ``hbrake`` (the version), ``scenario``, ``engine``, ``rtol`` and ``solver`` (the
+    engine's default tolerance and its solver), ``inputs`` (every resolved input,
     ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the ``--set`` values as
     parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
     :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
@@ -357,6 +361,8 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
         "hbrake": version(),
         "scenario": res.scenario,
         "engine": engine,
+        "rtol": DEFAULT_RTOL[engine],
+        "solver": solver_name(res.scenario, engine, res.parameters),
         "inputs": dict(res.parameters),
         "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
         "overrides": {k: res.parameters[k] for k in overrides or {}},
@@ -379,7 +385,11 @@ def _cmd_run(args) -> int:
     if args.json:
         _print(_dumps(run_document(res, overrides, args.engine)))
     elif args.csv != "-":
+        solver = solver_name(res.scenario, args.engine, res.parameters)
         width = max(map(len, res.metrics))
+        _print(
+            f"# {args.scenario}: engine {args.engine}, solver {solver}, rtol {DEFAULT_RTOL[args.engine]:g}"
+        )
         _print("\n".join(f"{k:{width}s} {_text(v)}" for k, v in res.metrics.items()))
     return EXIT_OK
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -304,21 +304,36 @@ def segment(drive: Drive, y0, t0: float, t1: float, crossings, rtol: float, solv
         np.float64(rtol),
         drive.atol,
     )
-    max_steps = MAX_STEPS
-    while True:
+
+    def attempt(max_steps: int):
         sol = solve_segment(*args, solver=solver, max_steps=max_steps)
         # One transfer of what the caller reads (each read of a device array is a sync).
-        code, t_end, y_end, mask, steps = jax.device_get(
+        return sol, jax.device_get(
             (sol.result._value, sol.ts[-1], sol.ys[-1], sol.event_mask, sol.stats["num_steps"])
         )
-        if code != _MAX_STEPS_REACHED or max_steps >= MAX_STEPS_LIMIT:
-            break
-        max_steps *= GROWTH
-    fired = None
-    if mask is not None:
-        names = [n for n, _, _ in slots] + ["domain"]
-        fired = next((n for n, hit in zip(names, mask, strict=True) if hit), None)
+
+    sol, (code, t_end, y_end, mask, steps) = _growing(attempt, lambda out: out[1][0] == _MAX_STEPS_REACHED)
+    fired = _fired(slots, mask)
     return (float(t_end), np.asarray(y_end), lambda ts: _dense(sol, ts), fired, int(steps), sol.result)
+
+
+def _growing(attempt: Callable[[int], Any], exhausted: Callable[[Any], bool]) -> Any:
+    """``attempt(max_steps)``, again with :data:`GROWTH` times the step buffer while
+    ``exhausted`` says the buffer ran out, up to :data:`MAX_STEPS_LIMIT`."""
+    max_steps = MAX_STEPS
+    while True:
+        out = attempt(max_steps)
+        if not exhausted(out) or max_steps >= MAX_STEPS_LIMIT:
+            return out
+        max_steps *= GROWTH
+
+
+def _fired(slots: list, mask) -> str | None:
+    """The name of the event whose ``mask`` entry is set (the domain margin last), or ``None``."""
+    if mask is None:
+        return None
+    names = [n for n, _, _ in slots] + ["domain"]
+    return next((n for n, hit in zip(names, mask, strict=True) if hit), None)
 
 
 def _bucket(n: int) -> int:
@@ -427,32 +442,18 @@ class _Batch:
             np.float64(self.rtol),
             np.stack([r[0].atol for r in rows]),
         )
-        max_steps = MAX_STEPS
-        while True:
-            sol = solve_batch(*batch, solver=solver, max_steps=max_steps)
-            if not (np.asarray(sol.result._value) == _MAX_STEPS_REACHED).any():
-                break
-            if max_steps >= MAX_STEPS_LIMIT:
-                break
-            max_steps *= GROWTH
+        sol = _growing(
+            lambda max_steps: solve_batch(*batch, solver=solver, max_steps=max_steps),
+            lambda sol: bool((np.asarray(sol.result._value) == _MAX_STEPS_REACHED).any()),
+        )
         ts, ys = np.asarray(sol.ts[:, -1]), np.asarray(sol.ys[:, -1])
         masks = np.asarray(sol.event_mask).T if sol.event_mask is not None else None
         steps = np.asarray(sol.stats["num_steps"])
         replies = {}
         for i in requests:
-            names = [n for n, _, _ in slots[i]] + ["domain"]
-            fired = None
-            if masks is not None:
-                fired = next((n for n, hit in zip(names, masks[i], strict=True) if hit), None)
             result = jax.tree_util.tree_map(lambda x, i=i: x[i], sol.result)
-            replies[i] = (
-                float(ts[i]),
-                ys[i],
-                lambda t, i=i: _dense(sol, t, i),
-                fired,
-                int(steps[i]),
-                result,
-            )
+            fired = _fired(slots[i], None if masks is None else masks[i])
+            replies[i] = (float(ts[i]), ys[i], lambda t, i=i: _dense(sol, t, i), fired, int(steps[i]), result)
         return replies
 
 

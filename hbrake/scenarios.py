@@ -709,6 +709,17 @@ def takeover_state(segs: list[Segment]) -> tuple[float, np.ndarray] | None:
     return None if seg is None else (float(seg.t[0]), seg.y[:, 0])
 
 
+def solver_name(scenario: str, engine: str, parameters: dict | None = None, solver: str = "auto") -> str:
+    """The solver a run of ``scenario`` uses: ``lsoda`` on ``scipy``; on ``diffrax``, ``solver``
+    or the choice :func:`hbrake.fast.solver_for` makes for ``auto`` (``parameters``: the
+    resolved inputs, default the register's)."""
+    if engine != "diffrax":
+        return "lsoda"
+    from hbrake import fast
+
+    return fast.solver_for(build(scenario, resolve(scenario) if parameters is None else parameters), solver)
+
+
 def run(
     scenario: str,
     overrides: dict | None = None,

@@ -115,3 +115,30 @@ def test_compiled_failure_names_the_reference_cause():
         run("regen", bad, engine="diffrax")
     assert str(comp.value) == str(ref.value)
     assert "at t = 1.495 s: battery 1: the power demand exceeds" in str(comp.value)
+
+
+def test_step_buffer_grows_until_it_suffices_or_reaches_the_limit():
+    budgets: list[int] = []
+
+    def attempt(max_steps: int) -> int:
+        budgets.append(max_steps)
+        return max_steps
+
+    enough = fast.GROWTH * fast.MAX_STEPS
+    assert fast._growing(attempt, lambda m: m < enough) == enough
+    assert budgets == [fast.MAX_STEPS, enough]
+    budgets.clear()
+    assert fast._growing(attempt, lambda m: True) == fast.MAX_STEPS_LIMIT  # then it stops growing
+    assert budgets == [fast.MAX_STEPS * fast.GROWTH**k for k in range(4)]
+
+
+@pytest.mark.slow
+def test_a_small_step_buffer_gives_the_same_run(monkeypatch, batch):
+    """With a step buffer far too small, the single and the batched solves grow it and end where
+    they end with the default one."""
+    base = run("plug", None, engine="diffrax", rtol=1e-6).metrics
+    monkeypatch.setattr(fast, "MAX_STEPS", 64)
+    small = run("plug", None, engine="diffrax", rtol=1e-6).metrics
+    assert small == pytest.approx(base, rel=1e-9, nan_ok=True)
+    members = fast.run_batch("plug", [None, {"plug.R_ext": "6"}], rtol=1e-6, chunk=4)
+    assert members[0].metrics == pytest.approx(batch[0].metrics, rel=UNBATCHED, nan_ok=True)

@@ -267,9 +267,10 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
 
     assert cli.main(["run", "plug", "--set", "plug.R_ext=4", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    keys = ["hbrake", "scenario", "engine", "inputs", "input_units", "overrides", "metrics", "units"]
-    assert list(doc) == keys
+    keys = ["hbrake", "scenario", "engine", "rtol", "solver", "inputs", "input_units", "overrides"]
+    assert list(doc) == [*keys, "metrics", "units"]
     assert doc["hbrake"] == cli.version() and doc["scenario"] == "plug" and doc["engine"] == "scipy"
+    assert doc["rtol"] == 1e-8 and doc["solver"] == "lsoda"
     assert doc["inputs"] == resolve("plug", {"plug.R_ext": "4"})
     assert doc["overrides"] == {"plug.R_ext": 4.0}
     assert set(doc["input_units"]) == set(doc["inputs"]) and doc["input_units"]["plug.R_ext"] == "ohm"
@@ -288,10 +289,18 @@ def test_run_on_the_compiled_engine_agrees_with_the_reference():
         assert out.returncode == 0, out.stderr
         docs[engine] = json.loads(out.stdout)
     assert docs["diffrax"]["engine"] == "diffrax"
+    assert (docs["diffrax"]["rtol"], docs["diffrax"]["solver"]) == (1e-6, "tsit5")  # auto, plug
     for k, v in docs["scipy"]["metrics"].items():
         w = docs["diffrax"]["metrics"][k]
         if v is not None and BY_NAME_KIND.get(k) == "result":
             assert w == pytest.approx(v, rel=1e-3, abs=1e-6), k
+
+
+def test_text_output_names_the_engine_solver_and_tolerance(capsys):
+    assert cli.main(["run", "regen"]) == 0
+    first, *rows = capsys.readouterr().out.splitlines()
+    assert first == "# regen: engine scipy, solver lsoda, rtol 1e-08"
+    assert rows and all(not r.startswith("#") for r in rows)
 
 
 def test_missing_values_print_null_in_text_as_in_json(capsys):
@@ -301,7 +310,7 @@ def test_missing_values_print_null_in_text_as_in_json(capsys):
     assert missing  # plug: the main motor does not brake, no stopping distance of the vehicle
     assert cli.main(["run", "plug"]) == 0
     text = capsys.readouterr().out
-    printed = dict(line.split(None, 1) for line in text.splitlines())
+    printed = dict(line.split(None, 1) for line in text.splitlines() if not line.startswith("#"))
     assert {k for k, v in printed.items() if v == "null"} == missing
     assert not [v for v in printed.values() if v.strip().lower() in ("nan", "inf", "-inf", "none")]
 

@@ -134,6 +134,7 @@ def test_every_input_has_source_and_range():
     [
         ({"plug.R_ext": "-1"}, r"plug\.R_ext = -1\.0 is out of range: allowed \[0, 50\] ohm"),
         ({"plug.R_ext": "abc"}, r"plug\.R_ext = 'abc' is not a number"),
+        ({"plug.R_ext": "5_0"}, r"plug\.R_ext = '5_0' is not a number"),  # not float()'s 50
         ({"plug.nope": "1"}, r"unknown parameter 'plug\.nope'"),
         ({"plug.coupling": "x"}, r"plug\.coupling = 'x' is not allowed: one of power, thesis"),
     ],
