@@ -360,14 +360,21 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
     return {
         "hbrake": version(),
         "scenario": res.scenario,
-        "engine": engine,
-        "rtol": DEFAULT_RTOL[engine],
-        "solver": solver_name(res.scenario, engine, res.parameters),
+        **_settings(res, engine),
         "inputs": dict(res.parameters),
         "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
         "overrides": {k: res.parameters[k] for k in overrides or {}},
         "metrics": dict(res.metrics),
         "units": units,
+    }
+
+
+def _settings(res, engine: str) -> dict:
+    """``engine``, ``rtol`` (the engine's default) and ``solver`` of a run."""
+    return {
+        "engine": engine,
+        "rtol": DEFAULT_RTOL[engine],
+        "solver": solver_name(res.scenario, engine, res.parameters),
     }
 
 
@@ -385,11 +392,9 @@ def _cmd_run(args) -> int:
     if args.json:
         _print(_dumps(run_document(res, overrides, args.engine)))
     elif args.csv != "-":
-        solver = solver_name(res.scenario, args.engine, res.parameters)
+        settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
-        _print(
-            f"# {args.scenario}: engine {args.engine}, solver {solver}, rtol {DEFAULT_RTOL[args.engine]:g}"
-        )
+        _print("# {}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, **settings))
         _print("\n".join(f"{k:{width}s} {_text(v)}" for k, v in res.metrics.items()))
     return EXIT_OK
 
