@@ -54,7 +54,7 @@ ROUTES = (
 """(engine, solver, rtol) of each route measured (``auto``: what ``run(..., engine="diffrax")``
 uses, Rodas5P with the FOC machine and Tsit5 for plug; ``kvaerno5``: the implicit Runge–Kutta
 method with our Newton setting; ``kvaerno5_default``: with diffrax's default Newton settings)."""
-RESULTS = tuple(m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result")
+RESULTS = metrics.result_names()
 BASELINE = json.loads(
     (Path(__file__).parents[1] / "tests" / "fixtures" / "metrics_baseline.json").read_text()
 )

@@ -384,6 +384,12 @@ def names(group: str = "braking") -> tuple[str, ...]:
     return tuple(m.name for m in REGISTRY if m.group == group)
 
 
+def result_names() -> tuple[str, ...]:
+    """Names of the braking metrics of kind ``result`` (those the paths and runs are compared
+    on; not the ``numerics``)."""
+    return tuple(m.name for m in REGISTRY if m.fn is not None and m.kind == "result")
+
+
 def compute(view: RunView) -> dict[str, float | int]:
     """Every braking metric of a run."""
     out: dict[str, float | int] = {}

@@ -19,7 +19,7 @@ from hbrake._validate import ParameterError
 from hbrake.machine import simulate_fixed_supply, thesis_table_iii
 from hbrake.scenarios import run
 
-RESULTS = [m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result"]
+RESULTS = metrics.result_names()
 MEMBERS = [None, {"plug.R_ext": "6"}, {"plug.load_pu": "0.5"}, None]
 UNBATCHED = 1e-5
 """Batched against unbatched compiled metrics (relative; see the module docstring)."""

@@ -212,7 +212,7 @@ def test_compiled_path_runs_the_power_bound(variant):
         assert comp[k] == pytest.approx(ref[k], rel=1e-3), (k, ref[k], comp[k])
 
 
-RESULTS = [m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result"]
+RESULTS = metrics.result_names()
 COMPILED = 1e-3
 """The compiled path's metrics against the reference's (relative): 0.1 %."""
 

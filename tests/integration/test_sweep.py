@@ -34,7 +34,7 @@ AT_A_TERMINAL = [
 ]
 """``hbrake`` with Python's own Ctrl-C handler, as at a terminal, even when this test runs where
 SIGINT is ignored (a background job of a shell without job control passes SIG_IGN on)."""
-RESULTS = [m.name for m in metrics.REGISTRY if m.fn is not None and m.kind == "result"]
+RESULTS = metrics.result_names()
 SAME = lambda f: f.drop(columns=["wall_s", "worker"])  # noqa: E731  (what must not depend on the engine)
 
 
