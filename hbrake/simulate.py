@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from hbrake import traced
 from hbrake.drive import Drive, SimulationError
 
 MIN_DURATION = 1e-12
@@ -91,16 +92,16 @@ def _scipy_segment(
         g.terminal, g.direction = True, -1
         return g
 
-    def rhs(t, y):
-        return drive.evaluate(float(t), y.tolist(), outputs=False)[0]
+    fns, p = traced.traced(drive)
+    domain = traced.Evaluator(fns.margin, p)
 
     def margin(t, y):
-        return drive.domain_margin(float(t), y.tolist())
+        return domain(t, y)[0]
 
     margin.terminal, margin.direction = True, -1  # type: ignore[attr-defined]
     events = [event(k, level) for _, k, level in crossings] + [margin]
     sol = solve_ivp(
-        rhs,
+        traced.Evaluator(fns.rates, p),
         (t0, t1),
         np.asarray(y0, float),
         method="LSODA",

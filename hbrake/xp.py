@@ -1,4 +1,4 @@
-"""The array namespace of the model equations: plain floats, NumPy, or JAX.
+"""The array namespace of the model equations: plain floats, NumPy, JAX or CasADi.
 
 Every equation of the package is written once, with ``xp = namespace(*args)`` for the
 few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
@@ -7,7 +7,9 @@ few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
 * plain Python floats (:data:`FLOATS`, the ``math`` module: the fastest right-hand side
   for scipy's integrators, several times faster than NumPy scalars),
 * NumPy arrays (the output grid evaluated at once, the book's checks),
-* JAX arrays and tracers (the compiled path, :mod:`hbrake.fast`).
+* JAX arrays and tracers (the compiled path, :mod:`hbrake.fast`),
+* CasADi symbols (:data:`CASADI`: the components traced once into CasADi functions,
+  :mod:`hbrake.traced`, for the reference path's right-hand side and the IDAKLU engine).
 
 Piecewise laws are written with ``where``/``clip``, never with ``if`` on a value.
 """
@@ -44,9 +46,41 @@ FLOATS = SimpleNamespace(
 """The namespace for plain floats (``where`` evaluates both branches, as the others do)."""
 
 
+class _CasadiNamespace:
+    """The namespace for CasADi symbols (``SX``/``MX``): ``where`` is ``if_else`` (both
+    branches evaluated, as elsewhere), ``clip``/``minimum``/``maximum`` are ``fmin``/``fmax``
+    (which, like Python's ``min``/``max`` on floats, return the other argument where one is
+    NaN), ``stack`` is ``vertcat``. CasADi is imported on first use."""
+
+    inf = math.inf
+
+    def __getattr__(self, name: str) -> Any:
+        import casadi as ca
+
+        ops = {
+            "where": ca.if_else,
+            "clip": lambda x, low, high: ca.fmin(ca.fmax(x, low), high),
+            "minimum": ca.fmin,
+            "maximum": ca.fmax,
+            "abs": ca.fabs,
+            "exp": ca.exp,
+            "sqrt": ca.sqrt,
+            "tanh": ca.tanh,
+            "stack": lambda xs: ca.vertcat(*xs),
+        }
+        if name not in ops:
+            raise AttributeError(name)
+        setattr(self, name, ops[name])
+        return ops[name]
+
+
+CASADI = _CasadiNamespace()
+"""The namespace for CasADi symbols."""
+
+
 def namespace(*xs: object) -> Any:
-    """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, ``numpy`` if any is a NumPy
-    array (or NumPy scalar), else :data:`FLOATS`.
+    """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, :data:`CASADI` if any is a
+    CasADi symbol, ``numpy`` if any is a NumPy array (or NumPy scalar), else :data:`FLOATS`.
 
     Parameters
     ----------
@@ -63,16 +97,19 @@ def namespace(*xs: object) -> Any:
         t = type(x)
         if t is float or t is int or t is bool:
             continue
-        if traced(x):
+        module = t.__module__
+        if module.startswith("jax"):
             import jax.numpy as jnp
 
             return jnp
+        if module.startswith("casadi"):
+            return CASADI
         found = np
     return found
 
 
 def traced(x: object) -> bool:
-    """True for a JAX array or tracer (whose value may be unknown).
+    """True for a JAX array or tracer or a CasADi symbol (whose value may be unknown).
 
     Parameters
     ----------
@@ -82,4 +119,4 @@ def traced(x: object) -> bool:
     -------
     bool
     """
-    return type(x).__module__.startswith("jax")
+    return type(x).__module__.startswith(("jax", "casadi"))
