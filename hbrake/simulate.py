@@ -18,7 +18,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import LSODA
+from scipy.optimize import brentq
 
 from hbrake import traced
 from hbrake.drive import Drive, SimulationError
@@ -76,6 +77,156 @@ class Segment:
     evaluations: int
 
 
+class NordsieckDense:
+    """Dense output of LSODA's accepted steps, evaluated for many times at once.
+
+    Each step's interpolant is LSODA's Nordsieck history array at its end ``t_k`` (the
+    order used and the step size ``h_k``, as scipy's ``LsodaDenseOutput``): ``y(t) =
+    Σ_j yh_kj ((t − t_k)/h_k)^j``. A time on a step boundary takes the later step's
+    interpolant (as scipy's ``OdeSolution`` does for LSODA).
+
+    Parameters
+    ----------
+    ts : numpy.ndarray
+        The step boundaries (one more than ``pieces``).
+    pieces : list
+        scipy's ``LsodaDenseOutput`` of each step.
+    """
+
+    def __init__(self, ts: np.ndarray, pieces: list):
+        self.ts = ts
+        self.ref = np.array([p.t for p in pieces])
+        self.h = np.array([p.h for p in pieces])
+        orders = np.array([p.yh.shape[1] for p in pieces])
+        n = pieces[0].yh.shape[0]
+        self.yh = np.zeros((int(orders.max()), len(pieces), n))
+        """Nordsieck columns by power: (power, step, state)."""
+        for order in np.unique(orders):
+            k = np.flatnonzero(orders == order)
+            self.yh[:order, k, :] = np.stack([pieces[i].yh.T for i in k], axis=1)
+
+    def __call__(self, t) -> np.ndarray:
+        """The states at the times ``t`` (states × times; a vector for a scalar ``t``).
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Times within the steps (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            The interpolated states.
+        """
+        ts = np.atleast_1d(np.asarray(t, float))
+        k = np.clip(np.searchsorted(self.ts, ts, side="right") - 1, 0, self.ref.size - 1)
+        x = ((ts - self.ref[k]) / self.h[k])[:, None]
+        out = self.yh[-1][k]
+        for column in self.yh[-2::-1]:
+            out = out * x + column[k]
+        return out[0] if np.ndim(t) == 0 else out.T
+
+
+@dataclass
+class LsodaSolution:
+    """What :func:`lsoda` returns."""
+
+    t: np.ndarray
+    """Accepted step times (s), the last one the event's time when an event fired."""
+    y: np.ndarray
+    """States at ``t`` (states × steps)."""
+    dense: NordsieckDense | None
+    """Dense output over the steps (``None`` when no step was accepted)."""
+    fired: int | None
+    """Index of the event that ended the integration."""
+    status: int
+    """0: reached ``t1``; 1: an event fired; −1: the solver failed."""
+    message: str
+    nfev: int
+    margins: np.ndarray
+    """The last event function's values at ``t`` (the domain margin)."""
+
+
+EPS = float(np.finfo(float).eps)
+
+
+def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, events) -> LsodaSolution:
+    """scipy's LSODA stepped from ``t0`` to ``t1``, stopping at the first event falling through zero.
+
+    The loop of ``solve_ivp(method="LSODA", dense_output=True, events=...)`` with terminal
+    events of direction −1, without its per-step overhead: ``events(t, y)`` returns every
+    event's value at once, the dense output is :class:`NordsieckDense`. An event fires in a
+    step where its value goes from ≥ 0 to ≤ 0; its time is found as ``solve_ivp`` does
+    (``brentq`` on the step's interpolant, ``xtol = rtol = 4 eps``), the earliest of the
+    step's events ends the integration.
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(t, y)``, the rates.
+    jac : callable
+        ``jac(t, y)``, their Jacobian ∂fun/∂y (dense), used while LSODA is in its stiff
+        (BDF) mode.
+    t0, t1 : float
+        The interval (s).
+    y0 : numpy.ndarray
+        The initial state.
+    rtol : float
+        Relative tolerance.
+    atol : numpy.ndarray
+        Absolute tolerance of each state.
+    events : callable
+        ``events(t, y)``: the values of the event functions (a vector).
+
+    Returns
+    -------
+    LsodaSolution
+        The steps, the dense output and the outcome.
+    """
+    solver = LSODA(fun, t0, y0, t1, rtol=rtol, atol=atol, jac=jac)
+    g = events(t0, y0)
+    ts, ys, pieces, margins = [t0], [y0], [], [g[-1]]
+    status, fired, message = None, None, ""
+    while status is None:
+        message = solver.step() or ""
+        if solver.status == "failed":
+            status = -1
+            break
+        status = 0 if solver.status == "finished" else None
+        t_old, t, y = solver.t_old, solver.t, solver.y
+        sol = solver.dense_output()
+        pieces.append(sol)
+        g_new = events(t, y)
+        down = np.flatnonzero((g >= 0.0) & (g_new <= 0.0))
+        if down.size:
+            roots = [
+                brentq(lambda s, i=i, sol=sol: events(s, sol(s))[i], t_old, t, xtol=4 * EPS, rtol=4 * EPS)
+                for i in down
+            ]
+            first = int(np.argmin(roots))
+            fired, status, t = int(down[first]), 1, roots[first]
+            y = sol(t)
+            g_new = events(t, y)
+        g = g_new
+        if len(ts) > 1 and ts[-1] == t:  # an event at the step's start: no new point
+            pieces.pop()
+            continue
+        ts.append(t)
+        ys.append(y)
+        margins.append(g[-1])
+    t_arr = np.array(ts)
+    return LsodaSolution(
+        t_arr,
+        np.column_stack(ys),
+        NordsieckDense(t_arr, pieces) if pieces else None,
+        fired,
+        status,
+        {0: "reached the end", 1: "an event fired"}.get(status, message),
+        int(solver.nfev),
+        np.array(margins),
+    )
+
+
 def _scipy_segment(
     phase: Phase,
     drive: Drive,
@@ -85,42 +236,29 @@ def _scipy_segment(
     crossings: Sequence[tuple[str, int, float]],
     rtol: float,
 ) -> Segment:
-    def event(k, level):
-        def g(t, y):
-            return y[k] - level
-
-        g.terminal, g.direction = True, -1
-        return g
-
     fns, p = traced.traced(drive)
-    domain = traced.Evaluator(fns.margin, p)
+    margin = traced.Evaluator(fns.margin, p)
+    index = np.array([k for _, k, _ in crossings], int)
+    levels = np.array([level for _, _, level in crossings], float)
 
-    def margin(t, y):
-        return domain(t, y)[0]
+    def events(t, y):
+        return np.append(y[index] - levels, margin(t, y))
 
-    margin.terminal, margin.direction = True, -1  # type: ignore[attr-defined]
-    events = [event(k, level) for _, k, level in crossings] + [margin]
-    sol = solve_ivp(
-        traced.Evaluator(fns.rates, p),
-        (t0, t1),
-        np.asarray(y0, float),
-        method="LSODA",
-        rtol=rtol,
-        atol=drive.atol,
-        dense_output=True,
-        events=events,
-    )
-    assert sol.t_events is not None and sol.sol is not None  # events and dense output asked
+    y0 = np.asarray(y0, float)
+    rates, jacobian = traced.Evaluator(fns.rates, p), traced.Evaluator(fns.jacobian, p)
+    sol = lsoda(rates, jacobian, t0, t1, y0, rtol, drive.atol, events)
     names = [name for name, _, _ in crossings] + ["domain"]
-    fired = None
-    if sol.status == 1:
-        fired = next(n for n, te in zip(names, sol.t_events, strict=True) if te.size)
-    check_domain(drive, sol.t, sol.y, on_boundary=fired == "domain")
+    fired = None if sol.fired is None else names[sol.fired]
+    # The domain margin was evaluated at every accepted step: the NumPy check (which names
+    # the limit) runs only where a step came near one.
+    if fired == "domain" or sol.margins.min() < NEAR_LIMIT:
+        check_domain(drive, sol.t, sol.y, on_boundary=fired == "domain")
     if sol.status == -1 or fired == "domain":
         raise SimulationError(
             f"solver failed at t = {sol.t[-1]:.6g} s ({state_text(drive, sol.y[:, -1])}): {sol.message}"
         )
-    return Segment(phase, drive, sol.t, sol.y, sol.sol, fired, int(sol.nfev))
+    assert sol.dense is not None
+    return Segment(phase, drive, sol.t, sol.y, sol.dense, fired, sol.nfev)
 
 
 def _compiled_segment(
@@ -191,6 +329,10 @@ RUNAWAY = 5.0
 
 BOUNDARY = 1e-6
 """Relative distance to a limit at which a run that ended on it counts as having left it."""
+NEAR_LIMIT = 1e-3
+"""Domain margin (relative) of an accepted step below which the reference path checks the
+steps against the limits one by one (:func:`check_domain`); above it, every limit is at
+least this far away (the traced margin and the NumPy check agree to far better than this)."""
 
 
 def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool = False) -> None:

@@ -120,8 +120,8 @@ class Evaluator:
         # CasADi's dense matrices are column-major: the transposed view reads them by rows.
         self._shape = (out.size2(), out.size1())
         for k, arg in enumerate((self._t, self._y, self._p)):
-            self._buffer.set_arg(k, memoryview(arg))
-        self._buffer.set_res(0, memoryview(self._out))
+            self._buffer.set_arg(k, memoryview(arg.data))
+        self._buffer.set_res(0, memoryview(self._out.data))
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         """The function's value at ``(t, y)`` (a new array).

@@ -185,14 +185,14 @@ def test_cli_solver_failure_exit_1_with_time(capsys):
 def test_cli_solver_status_failure(monkeypatch, capsys):
     import hbrake.simulate as drive
 
-    real = drive.solve_ivp
+    real = drive.lsoda
 
     def failing(*a, **k):
         sol = real(*a, **k)
         sol.status, sol.message = -1, "step size too small (simulated)"
         return sol
 
-    monkeypatch.setattr(drive, "solve_ivp", failing)
+    monkeypatch.setattr(drive, "lsoda", failing)
     assert cli.main(["run", "plug"]) == 1
     err = capsys.readouterr().err
     assert "solver failed at t = " in err
