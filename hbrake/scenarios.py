@@ -433,8 +433,8 @@ def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
     )
 
 
-def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
-    """The result's time series, with the hold after the supply cut appended."""
+def _columns(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> dict[str, np.ndarray]:
+    """The result's time series by column, with the hold after the supply cut appended."""
     shaft = drive.part_state("shaft", Y)
     w_r = shaft.omega_r
     w_m = w_r / drive.pole_pairs
@@ -452,51 +452,53 @@ def _frame(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> pd.DataFrame:
         return sig[name] if present else nan
 
     b1 = drive.battery_1.model
-    df = pd.DataFrame(
-        {
-            "time_s": t,
-            "omega_r_elec_rad_s": w_r,
-            "omega_m_rad_s": w_m,
-            "omega_cmd_rad_s": col("omega_cmd", has_main),
-            "vehicle_speed_m_s": vehicle_speed(veh, w_m) if veh is not None else nan,
-            "T_e_main_Nm": SIGNALS["T_e_main_Nm"](sig) if has_main else nan,
-            "T_e_aux_Nm": SIGNALS["T_e_aux_Nm"](sig) if has_aux else nan,
-            "T_e_total_Nm": SIGNALS["T_e_total_Nm"](sig),
-            "omega_e_main_rad_s": col("omega_e_main", has_main),
-            "omega_e_aux_rad_s": np.where(aux_on, sig["omega_e_aux"], np.nan) if has_aux else nan,
-            "v_batt_V": SIGNALS["v_batt_V"](sig),
-            "i_batt_A": SIGNALS["i_batt_A"](sig),
-            "p_batt_W": SIGNALS["p_batt_W"](sig),
-            "soc_pct": 100.0 * (1.0 - drive.part_state("battery_1", Y).it / b1.Q),
-            "slip_main": slip(sig["omega_e_main"]) if has_main else nan,
-            "slip_aux": np.where(aux_on, slip(sig["omega_e_aux"]), np.nan) if has_aux else nan,
-            "i_qs_main_A": col("i_qs_main", has_main),
-            "i_ds_main_A": col("i_ds_main", has_main),
-            "i_qs_aux_A": col("i_qs_aux", has_aux),
-            "i_ds_aux_A": col("i_ds_aux", has_aux),
-            "i_s_main_A": SIGNALS["i_s_main_A"](sig) if has_main else nan,
-            "i_s_aux_A": SIGNALS["i_s_aux_A"](sig) if has_aux else nan,
-            "v_qs_main_V": col("v_qs_main", has_main),
-            "v_ds_main_V": col("v_ds_main", has_main),
-            "p_in_main_W": col("P_in_main", has_main),
-            "p_in_aux_W": col("P_in_aux", has_aux),
-            "lambda_dr_main_Wb": col("lambda_dr_main", has_main),
-            "p_mech_brake_W": sig["P_mech"],
-        }
-    )
+    cols = {
+        "time_s": t,
+        "omega_r_elec_rad_s": w_r,
+        "omega_m_rad_s": w_m,
+        "omega_cmd_rad_s": col("omega_cmd", has_main),
+        "vehicle_speed_m_s": vehicle_speed(veh, w_m) if veh is not None else nan,
+        "T_e_main_Nm": SIGNALS["T_e_main_Nm"](sig) if has_main else nan,
+        "T_e_aux_Nm": SIGNALS["T_e_aux_Nm"](sig) if has_aux else nan,
+        "T_e_total_Nm": SIGNALS["T_e_total_Nm"](sig),
+        "omega_e_main_rad_s": col("omega_e_main", has_main),
+        "omega_e_aux_rad_s": np.where(aux_on, sig["omega_e_aux"], np.nan) if has_aux else nan,
+        "v_batt_V": SIGNALS["v_batt_V"](sig),
+        "i_batt_A": SIGNALS["i_batt_A"](sig),
+        "p_batt_W": SIGNALS["p_batt_W"](sig),
+        "soc_pct": 100.0 * (1.0 - drive.part_state("battery_1", Y).it / b1.Q),
+        "slip_main": slip(sig["omega_e_main"]) if has_main else nan,
+        "slip_aux": np.where(aux_on, slip(sig["omega_e_aux"]), np.nan) if has_aux else nan,
+        "i_qs_main_A": col("i_qs_main", has_main),
+        "i_ds_main_A": col("i_ds_main", has_main),
+        "i_qs_aux_A": col("i_qs_aux", has_aux),
+        "i_ds_aux_A": col("i_ds_aux", has_aux),
+        "i_s_main_A": SIGNALS["i_s_main_A"](sig) if has_main else nan,
+        "i_s_aux_A": SIGNALS["i_s_aux_A"](sig) if has_aux else nan,
+        "v_qs_main_V": col("v_qs_main", has_main),
+        "v_ds_main_V": col("v_ds_main", has_main),
+        "p_in_main_W": col("P_in_main", has_main),
+        "p_in_aux_W": col("P_in_aux", has_aux),
+        "lambda_dr_main_Wb": col("lambda_dr_main", has_main),
+        "p_mech_brake_W": sig["P_mech"],
+    }
     if drive.battery_2 is not None:
-        df["v_batt2_V"] = sig["v_batt_2"]
-        df["i_batt2_A"] = sig["i_batt_2"]
-        df["soc2_pct"] = 100.0 * (1.0 - drive.part_state("battery_2", Y).it / drive.battery_2.model.Q)
+        cols["v_batt2_V"] = sig["v_batt_2"]
+        cols["i_batt2_A"] = sig["i_batt_2"]
+        cols["soc2_pct"] = 100.0 * (1.0 - drive.part_state("battery_2", Y).it / drive.battery_2.model.Q)
+    cols = {k: np.broadcast_to(np.asarray(v, float), t.shape) for k, v in cols.items()}
     if t_after > 0.0:
-        df = pd.concat([df, _hold(drive, Y[:, -1], t_stop, t_after, df.columns)], ignore_index=True)
-    return df
+        hold = _hold(drive, Y[:, -1], t_stop, t_after, cols)
+        cols = {k: np.concatenate([v, hold[k]]) for k, v in cols.items()}
+    return cols
 
 
-def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.DataFrame:
-    """After the supply cut: standstill, no current; the batteries' i* relaxes."""
+def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> dict[str, np.ndarray]:
+    """After the supply cut: standstill, no current (every column 0 unless set); the
+    batteries' i* relaxes (the ``columns`` of the time series)."""
     t = np.linspace(t_stop, t_stop + t_after, 51)[1:]
-    df = pd.DataFrame(0.0, index=range(t.size), columns=columns)
+    nan = np.full(t.size, np.nan)
+    df = dict.fromkeys(columns, np.zeros(t.size))
     df["time_s"] = t
     for col in (
         "omega_cmd_rad_s",
@@ -508,28 +510,24 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> pd.Da
         "v_ds_main_V",
         "lambda_dr_main_Wb",
     ):
-        df[col] = np.nan
-    for n, (vcol, icol, scol) in (
-        (1, ("v_batt_V", "i_batt_A", "soc_pct")),
-        (2, ("v_batt2_V", "i_batt2_A", "soc2_pct")),
-    ):
+        df[col] = nan
+    for n, (vcol, scol) in ((1, ("v_batt_V", "soc_pct")), (2, ("v_batt2_V", "soc2_pct"))):
         battery = getattr(drive, f"battery_{n}")
         if battery is None:
             continue
         b = battery.model
         x = drive.part_state(f"battery_{n}", y_stop)
         i_star = x.i_star * np.exp(-(t - t_stop) * b.inv_tau)
-        df[vcol] = [b.voltage(0.0, s, x.it) for s in i_star]
-        df[icol] = 0.0
-        df[scol] = 100.0 * (1.0 - x.it / b.Q)
+        df[vcol] = np.array([b.voltage(0.0, s, x.it) for s in i_star])
+        df[scol] = np.full(t.size, 100.0 * (1.0 - x.it / b.Q))
     if drive.main is None:
         for col in ("T_e_main_Nm", "i_qs_main_A", "i_ds_main_A", "i_s_main_A", "p_in_main_W"):
-            df[col] = np.nan
+            df[col] = nan
     if drive.aux is None:
         for col in ("T_e_aux_Nm", "i_qs_aux_A", "i_ds_aux_A", "i_s_aux_A", "p_in_aux_W"):
-            df[col] = np.nan
+            df[col] = nan
     if drive.vehicle is None:
-        df["vehicle_speed_m_s"] = np.nan
+        df["vehicle_speed_m_s"] = nan
     return df
 
 
@@ -756,12 +754,14 @@ def run(
     t, Y, sig, aux_on, n_before, which = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
-    df = _frame(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
-    before = df.iloc[:n_before]  # with its left limit at the brake, dropped below
-    # One row per time: at a segment boundary the later segment's (the right limit) stays.
-    which = np.concatenate([which, np.full(len(df) - which.size, -1)])
-    keep = ~df.time_s.duplicated(keep="last").to_numpy()
-    df, which = df[keep].reset_index(drop=True), which[keep]
+    cols = _columns(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
+    before = pd.DataFrame({k: v[:n_before] for k, v in cols.items()})  # with its left limit at the brake
+    # One row per time: at a segment boundary the later segment's (the right limit) stays
+    # (the times are sorted, equal ones adjacent).
+    times = cols["time_s"]
+    keep = np.append(times[1:] != times[:-1], True)
+    which = np.concatenate([which, np.full(times.size - which.size, -1)])[keep]
+    df = pd.DataFrame({k: v[keep] for k, v in cols.items()})
     yb, ys = state_at(segs, t_brake), segs[-1].y[:, -1]
     peaks = Peaks(segs, which, df)
     view = metrics.RunView(
