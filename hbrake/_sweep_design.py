@@ -30,12 +30,15 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hbrake import scenarios
 from hbrake._validate import MAX_SAMPLES, ParameterError, parse_float
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 DESIGNS = ("morris", "saltelli", "lhs", "sobol-seq", "grid")
 """The designs of ``hbrake sweep --design`` (:func:`unit_design`)."""
@@ -239,6 +242,8 @@ def unit_design(design: str, n: int, seed: int, fs: tuple[Factor, ...]) -> np.nd
 
 def sample_table(design: str, n: int, seed: int, fs: tuple[Factor, ...]) -> pd.DataFrame:
     """The input values of every sample: a column per factor, row ``k`` is sample ``k``."""
+    import pandas as pd
+
     U = unit_design(design, n, seed, fs)
     cols = {}
     for j, f in enumerate(fs):
@@ -314,6 +319,7 @@ def morris(frame: pd.DataFrame, metrics: list[str] | None = None) -> pd.DataFram
         Tidy: ``metric, input, mu, mu_star, sigma, mu_star_conf, trajectories``; ``mu_star``
         and ``sigma`` in the metric's unit per unit of the input's *normalised* range.
     """
+    import pandas as pd
     from SALib.analyze import morris as analyze
 
     spec = frame.attrs["sweep"]
@@ -357,6 +363,7 @@ def sobol(frame: pd.DataFrame, metrics: list[str] | None = None) -> pd.DataFrame
     pandas.DataFrame
         Tidy: ``metric, input, S1, S1_conf, ST, ST_conf, base_samples``.
     """
+    import pandas as pd
     from SALib.analyze import sobol as analyze
 
     spec = frame.attrs["sweep"]

@@ -46,10 +46,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from scipy.optimize import brentq
 
 from hbrake._validate import (
     DATA_DIR,
@@ -66,6 +65,9 @@ from hbrake._validate import (
     text,
 )
 from hbrake.xp import namespace
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 CELL_FILE = DATA_DIR / "cell_li_ion_3v3_2ah3.toml"
 PACKS_FILE = DATA_DIR / "packs.toml"
@@ -324,6 +326,9 @@ def discharge_curve(p: BatteryParameters, current: float, n: int = 200) -> pd.Da
     that root, within 1e-12 Ah, with its voltage set to 0). ``current`` is finite and
     > 0; ``n`` is an integer in [2, 1e6] (bounded memory).
     """
+    import pandas as pd
+    from scipy.optimize import brentq
+
     instance("p", p, BatteryParameters)
     current = positive("current", current, "A")
     n = integer("n", n, 2, MAX_SAMPLES)

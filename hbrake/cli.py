@@ -53,7 +53,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib.metadata
 import json
 import math
 import os
@@ -158,9 +157,24 @@ SERIES_OF = {"plug": "P", "regen": "R", "hybrid": "H"}
 """The scenario's line style in :data:`hbrake.plotting.SERIES`."""
 
 
+class _Version(argparse.Action):
+    """``--version``: print hbrake's version and exit (read only when asked: finding the
+    installed distribution's metadata costs a start-up ~50 ms)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        help = "show program's version number and exit"
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"hbrake {version()}")
+        parser.exit()
+
+
 def version() -> str:
     """hbrake's version: the installed distribution's metadata, else (a checkout that is not
     installed) ``project.version`` of the ``pyproject.toml`` beside the package."""
+    import importlib.metadata
+
     try:
         return importlib.metadata.version("hbrake")
     except importlib.metadata.PackageNotFoundError:
@@ -689,7 +703,7 @@ def parser() -> argparse.ArgumentParser:
         epilog=_epilog(),
         formatter_class=raw,
     )
-    p.add_argument("--version", action="version", version=f"hbrake {version()}")
+    p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
     scen = _scenarios_text()
     r = sub.add_parser(

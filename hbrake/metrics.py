@@ -15,12 +15,14 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from hbrake.vehicle import vehicle_speed
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 BATTERY_SIGN = "battery current and power: + discharge, − charge"
 
@@ -402,6 +404,8 @@ def compute(view: RunView) -> dict[str, float | int]:
 
 def table() -> pd.DataFrame:
     """The registry as a table (for the book)."""
+    import pandas as pd
+
     return pd.DataFrame(
         [
             {

@@ -14,10 +14,9 @@ import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from scipy.optimize import brentq
 
 from hbrake import assumptions, metrics
 from hbrake._validate import ParameterError, number
@@ -53,6 +52,9 @@ from hbrake.machine import (
 )
 from hbrake.simulate import DEFAULT_RTOL, ENGINES, Crossing, Phase, Segment, simulate
 from hbrake.vehicle import thesis_table_i, vehicle_speed
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 SCENARIOS = ("plug", "regen", "hybrid")
 SECTIONS = {
@@ -202,6 +204,8 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
     The battery current is settled (i* = i); the fixed point between the battery voltage
     and the machine's current converges in a few iterations (contraction: R i << V).
     """
+    from scipy.optimize import brentq
+
     aux, shaft = drive.aux, drive.shaft
     assert aux is not None and isinstance(shaft, LoadShaft)
     m = aux.dq
@@ -754,6 +758,8 @@ def run(
     t, Y, sig, aux_on, n_before, which = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
+    import pandas as pd
+
     cols = _columns(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
     before = pd.DataFrame({k: v[:n_before] for k, v in cols.items()})  # with its left limit at the brake
     # One row per time: at a segment boundary the later segment's (the right limit) stays

@@ -18,8 +18,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import LSODA
-from scipy.optimize import brentq
 
 from hbrake import traced
 from hbrake.drive import Drive, SimulationError
@@ -183,6 +181,9 @@ def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, eve
     LsodaSolution
         The steps, the dense output and the outcome.
     """
+    from scipy.integrate import LSODA
+    from scipy.optimize import brentq
+
     solver = LSODA(fun, t0, y0, t1, rtol=rtol, atol=atol, jac=jac)
     g = events(t0, y0)
     ts, ys, pieces, margins = [t0], [y0], [], [g[-1]]
