@@ -127,10 +127,11 @@ def main() -> None:
     }
     if args.options == "defaults":
         common["vary"] = [f.name for f in sweep.factors(args.scenario) if not f.levels]
-    tasks = math.ceil(args.n / sweep.CHUNK)
+    chunk = sweep.chunk_size(args.n)
+    tasks = math.ceil(args.n / chunk)
     print(
         f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {args.engine} engine, "
-        f"options {args.options}, {tasks} tasks of {sweep.CHUNK}, "
+        f"options {args.options}, {tasks} tasks of {chunk}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}"
     )
     serial, t_serial = _serial(**common)

@@ -2,8 +2,9 @@
 
 ``run(scenario, design, n, seed, ...)`` draws the sample table up front from ``(design, n,
 seed, factors)`` (:mod:`hbrake._sweep_design`: the designs, the mapping from the unit cube
-onto numeric and discrete inputs), cuts it into chunks of ``chunk`` consecutive samples
-(independent of the number of workers) and runs each chunk as one task:
+onto numeric and discrete inputs), cuts it into chunks of ``chunk`` consecutive samples (by
+default :func:`chunk_size` of the sample count: independent of the number of workers, so
+that the table, its ``chunk`` column included, is too) and runs each chunk as one task:
 
 * ``workers=0``: in this process, for debugging;
 * ``workers=K`` (default: one per core): a :class:`distributed.LocalCluster` of ``K``
@@ -61,6 +62,7 @@ from hbrake.simulate import DEFAULT_RTOL, ENGINES
 __all__ = [
     "DESIGNS",
     "CHUNK",
+    "chunk_size",
     "Interrupted",
     "Progress",
     "run",
@@ -72,7 +74,30 @@ __all__ = [
 ]
 
 CHUNK = 8
-"""Samples per task (fixed: the chunks do not depend on the number of workers)."""
+"""Most samples per task (the chunks do not depend on the number of workers)."""
+MIN_TASKS = 8
+"""Fewest tasks a sweep of at least this many samples is cut into: each of two workers then
+gets several, and the last chunks even out (24 hybrid samples in chunks of 8 landed 2 + 1 on
+two workers)."""
+
+
+def chunk_size(samples: int) -> int:
+    """Samples per task of a sweep of ``samples``: :data:`CHUNK`, or fewer so that there are
+    at least :data:`MIN_TASKS` tasks (a function of the sample count only).
+
+    Parameters
+    ----------
+    samples : int
+        The sweep's sample count.
+
+    Returns
+    -------
+    int
+        ``min(CHUNK, max(1, ceil(samples / MIN_TASKS)))``.
+    """
+    return min(CHUNK, max(1, math.ceil(samples / MIN_TASKS)))
+
+
 FORMATS = (".parquet", ".csv")
 STATUS_OK, STATUS_FAILED = "ok", "failed"
 LOCAL = "local"
@@ -598,7 +623,7 @@ def run(
     resume: bool = False,
     engine: str = "scipy",
     rtol: float | None = None,
-    chunk: int = CHUNK,
+    chunk: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     space: str = "register",
 ) -> pd.DataFrame:
@@ -632,8 +657,9 @@ def run(
         Passed to :func:`hbrake.scenarios.run` (``rtol`` default: the engine's
         :data:`~hbrake.simulate.DEFAULT_RTOL`); on ``diffrax`` each chunk's samples are
         solved together (:func:`hbrake.fast.run_batch`).
-    chunk : int
-        Samples per task.
+    chunk : int, optional
+        Samples per task (default :func:`chunk_size` of the sample count; recorded in the
+        manifest and the journal, so that ``resume`` cuts the same chunks).
     progress : callable, optional
         ``progress(done, failed)`` after each chunk (:class:`Progress`).
     space : str
@@ -658,7 +684,7 @@ def run(
         raise ParameterError("--workers and --scheduler: give one of them")
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise ParameterError(f"--workers {workers}: must be 0 (in this process) or a number of workers")
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1):
         raise ParameterError(f"chunk = {chunk!r}: must be a positive integer")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ParameterError(f"--seed {seed}: must be a non-negative integer")
@@ -666,7 +692,8 @@ def run(
         raise ParameterError("--resume needs --out (the journal is beside it)")
     fixed = _fixed(scenario, sets)
     fs = factors(scenario, list(vary or []), fixed, space)
-    size(design, n, fs)
+    count = size(design, n, fs)
+    chunk = chunk_size(count) if chunk is None else chunk
     spec = _spec(scenario, design, n, seed, fs, fixed, engine, rtol, chunk, space)
     out_path = Path(out) if out is not None else None
     if out_path is not None:

@@ -25,7 +25,7 @@ from hbrake._validate import ParameterError
 ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
 SPEC = ("plug", "lhs", 24, 3)
-"""The sweep compared across engines: 24 samples, 3 chunks."""
+"""The sweep compared across engines: 24 samples, 8 chunks of 3 (:func:`hbrake.sweep.chunk_size`)."""
 AT_A_TERMINAL = [
     sys.executable,
     "-c",
@@ -61,13 +61,19 @@ def test_serial_table(serial):
         "wall_s",
         "worker",
     ]
-    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == [k // 8 for k in range(24)]
+    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == [k // 3 for k in range(24)]
     assert (serial.status == "ok").all() and (serial.cause == "").all() and (serial.worker == "local").all()
     assert (serial.wall_s > 0).all()
     assert serial["ledger_residual"].max() <= 1e-6  # every sample a physical run
     assert serial["braking_duration_s"].nunique() == 24  # the inputs reach the runs
     table = sweep.sample_table("lhs", 24, 3, sweep.factors("plug"))
     pd.testing.assert_frame_equal(serial[names], table.reset_index(drop=True))
+
+
+def test_chunk_size_from_the_sample_count_only(serial):
+    # Enough tasks for two workers to get several each, at most CHUNK samples a task.
+    assert [sweep.chunk_size(n) for n in (1, 7, 8, 9, 24, 56, 57, 64, 1000)] == [1, 1, 1, 2, 3, 7, 8, 8, 8]
+    assert serial.attrs["sweep"]["chunk"] == 3
 
 
 def test_failed_sample_is_a_row_with_its_cause():
@@ -84,7 +90,9 @@ def test_compiled_engine_solves_a_chunk_together_with_failed_rows(monkeypatch):
     batches, run_batch = [], fast.run_batch
     monkeypatch.setattr(fast, "run_batch", lambda s, m, **kw: batches.append(len(m)) or run_batch(s, m, **kw))
     start = time.perf_counter()
-    out = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0, engine="diffrax", rtol=1e-6)
+    out = sweep.run(
+        "plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0, engine="diffrax", rtol=1e-6, chunk=3
+    )
     elapsed = time.perf_counter() - start
     assert list(out.status) == ["failed", "ok", "ok"]
     assert out.cause[0].startswith("SimulationError: at t = 0 s: no loaded steady state")
@@ -221,7 +229,7 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
     assert all(line.startswith("hbrake sweep: ") for line in lines[:-1]), err  # no worker's traceback
     doc = json.loads((tmp_path / "r.manifest.json").read_text())
     partial = pd.read_parquet(out)
-    assert doc["status"] == "partial" and 8 <= doc["done"] == len(partial) < 24
+    assert doc["status"] == "partial" and sweep.chunk_size(24) <= doc["done"] == len(partial) < 24
     # the chunks done: with workers, any of them (not necessarily the first), each as run serially
     done = serial[serial["sample"].isin(partial["sample"])].reset_index(drop=True)
     pd.testing.assert_frame_equal(SAME(partial.sort_values("sample").reset_index(drop=True)), SAME(done))
