@@ -7,13 +7,17 @@ and the compiled path (diffrax, JAX) with each solver: best of 5 wall time of th
 is warm), the ratio against the reference measured in the same run, and the largest
 metric change against the reference, against the stored baseline
 (tests/fixtures/metrics_baseline.json) and at half the tolerance (converged when ≤ 0.1 %).
-Then the free acceleration of the 3-hp machine to 95 % speed, a batch of hybrid runs with
+First the reference path against the code before the components (commit 70a3f97, unpacked
+from git into a temporary folder): the whole ``run()`` at rtol 1e-8 of each scenario, best of
+5 wall and CPU time, both measured by the same script in fresh processes, alternately, in this
+run. Then the free acceleration of the 3-hp machine to 95 % speed, a batch of hybrid runs with
 different inputs (:func:`hbrake.fast.run_batch`), and the start-up of a fresh process with
 an empty and with a warm compilation cache.
 
 The whole benchmark runs on one core (``sched_setaffinity``). Run with ``make benchmark`` or
-``.venv/bin/python benchmarks/run.py [--quick]`` (``--quick``: no Tsit5 route and no
-Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100).
+``.venv/bin/python benchmarks/run.py [--quick | --reference]`` (``--quick``: no Tsit5 route and
+no Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100;
+``--reference``: the reference path against 70a3f97 only).
 ``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
 """
 
@@ -216,7 +220,59 @@ def startup() -> None:
     print(f"  hbrake run hybrid --json (the CLI, reference path) {time.perf_counter() - t0:6.2f} s")
 
 
+OLD_COMMIT = "70a3f97"
+"""The last commit before the components (the reference path's speed to beat, issue 21)."""
+TIMING = """
+import sys, time
+from hbrake.scenarios import run
+for s in sys.argv[1:]:
+    run(s, rtol=1e-8)
+    walls, cpus = [], []
+    for _ in range(5):
+        t0, c0 = time.perf_counter(), time.process_time()
+        run(s, rtol=1e-8)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    print(s, min(walls), min(cpus))
+"""
+"""Best of 5 of the whole ``run()`` at rtol 1e-8, per scenario (the same text for both codes)."""
+
+
+def _best_of(root: Path) -> dict[str, tuple[float, float]]:
+    env = dict(os.environ, PYTHONPATH=str(root))
+    cmd = [sys.executable, "-c", TIMING, *SCENARIOS]
+    out = subprocess.run(cmd, env=env, cwd=root, capture_output=True, text=True, check=True).stdout
+    return {s: (float(w), float(c)) for s, w, c in (line.split() for line in out.splitlines())}
+
+
+def reference_against_old(rounds: int = 2) -> None:
+    """The reference path here against :data:`OLD_COMMIT`'s, ``rounds`` alternate measurements each."""
+    print(
+        f"reference path (scipy LSODA, rtol 1e-8), whole run(), best of 5 in fresh processes, "
+        f"{rounds} alternate rounds; load average {os.getloadavg()[0]:.2f}"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp)
+        archive = subprocess.run(["git", "archive", OLD_COMMIT], cwd=ROOT, capture_output=True, check=True)
+        subprocess.run(["tar", "-x", "-C", str(old)], input=archive.stdout, check=True)
+        best: dict[str, dict[str, tuple[float, float]]] = {"old": {}, "new": {}}
+        for _ in range(rounds):
+            for label, root in (("old", old), ("new", ROOT)):
+                for s, (w, c) in _best_of(root).items():
+                    prev = best[label].get(s, (math.inf, math.inf))
+                    best[label][s] = (min(prev[0], w), min(prev[1], c))
+    head = f"{'scenario':8s} {OLD_COMMIT + ' (ms)':>14s} {'now (ms)':>10s} {'speed-up':>9s}"
+    print(f"{head} {'cpu speed-up':>13s}")
+    for s in SCENARIOS:
+        (wo, co), (wn, cn) = best["old"][s], best["new"][s]
+        print(f"{s:8s} {1e3 * wo:14.1f} {1e3 * wn:10.1f} {wo / wn:8.2f}x {co / cn:12.2f}x")
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}\n", flush=True)
+
+
 def main() -> None:
+    reference_against_old()
+    if "--reference" in sys.argv:
+        return
     routes()
     free_acceleration()
     batch()
