@@ -10,6 +10,7 @@ are the same parameter set give the same metrics exactly, and every member stays
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -114,7 +115,9 @@ def test_compiled_failure_names_the_reference_cause():
     with pytest.raises(SimulationError) as comp:
         run("regen", bad, engine="diffrax")
     assert str(comp.value) == str(ref.value)
-    assert "at t = 1.495 s: battery 1: the power demand exceeds" in str(comp.value)
+    # The first accepted step outside the domain: its time depends on the steps taken (1e-4).
+    found = re.match(r"at t = ([0-9.]+) s: battery 1: the power demand exceeds", str(comp.value))
+    assert found and float(found.group(1)) == pytest.approx(1.495, rel=1e-4)
 
 
 def test_step_buffer_grows_until_it_suffices_or_reaches_the_limit():
