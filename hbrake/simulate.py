@@ -198,8 +198,9 @@ def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, eve
         sol = solver.dense_output()
         pieces.append(sol)
         g_new = events(t, y)
-        down = np.flatnonzero((g >= 0.0) & (g_new <= 0.0))
-        if down.size:
+        falling = (g >= 0.0) & (g_new <= 0.0)
+        if falling.any():
+            down = np.flatnonzero(falling)
             roots = [
                 brentq(lambda s, i=i, sol=sol: events(s, sol(s))[i], t_old, t, xtol=4 * EPS, rtol=4 * EPS)
                 for i in down
@@ -243,7 +244,10 @@ def _scipy_segment(
     levels = np.array([level for _, _, level in crossings], float)
 
     def events(t, y):
-        return np.append(y[index] - levels, margin(t, y))
+        g = np.empty(index.size + 1)
+        np.subtract(y[index], levels, out=g[:-1])
+        g[-1] = margin(t, y)[0]
+        return g
 
     y0 = np.asarray(y0, float)
     rates, jacobian = traced.Evaluator(fns.rates, p), traced.Evaluator(fns.jacobian, p)
