@@ -1,6 +1,6 @@
 """Benchmark the routes through the same components: wall time, work, compile time, accuracy.
 
-For each scenario: the reference path (scipy LSODA on the float right-hand side, rtol 1e-8)
+For each scenario: the reference path (scipy LSODA on the traced right-hand side, rtol 1e-8)
 and the compiled path (diffrax, JAX) with each solver: best of 5 wall time of the whole
 ``run()`` (output table included), right-hand-side evaluations (scipy) or accepted steps
 (diffrax), the first call in this process (compilation, or a disk-cache hit when the cache

@@ -381,8 +381,8 @@ def _demand(drive: Drive, out: dict, k: int) -> str:
 
 
 ENGINES = ("scipy", "diffrax")
-"""``scipy``: LSODA on the float right-hand side (the reference); ``diffrax``: the
-compiled path (:mod:`hbrake.fast`)."""
+"""``scipy``: scipy's LSODA on the traced right-hand side and Jacobian (:mod:`hbrake.traced`;
+the reference); ``diffrax``: the compiled path (:mod:`hbrake.fast`)."""
 DEFAULT_RTOL = {"scipy": 1e-8, "diffrax": 1e-6}
 """Relative tolerance of each engine when none is given: where halving it moves no result
 metric by more than 0.1 % (benchmarks/run.py, column "at rtol/2")."""

@@ -4,8 +4,8 @@ Every equation of the package is written once, with ``xp = namespace(*args)`` fo
 few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
 ``maximum``, ``abs``, ``exp``, ``sqrt``, ``tanh``, ``stack``). The same code then runs on
 
-* plain Python floats (:data:`FLOATS`, the ``math`` module: the fastest right-hand side
-  for scipy's integrators, several times faster than NumPy scalars),
+* plain Python floats (:data:`FLOATS`, the ``math`` module: single evaluations, such as
+  the start states' root searches, several times faster than NumPy scalars),
 * NumPy arrays (the output grid evaluated at once, the book's checks),
 * JAX arrays and tracers (the compiled path, :mod:`hbrake.fast`),
 * CasADi symbols (:data:`CASADI`: the components traced once into CasADi functions,

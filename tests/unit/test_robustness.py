@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hbrake import assumptions, robustness, scenarios, sweep
+from hbrake import assumptions, metrics, robustness, scenarios, sweep
 from hbrake._sweep_design import factors, sample_table
 from hbrake._validate import DATA_DIR, DataFileError, ParameterError
 
@@ -202,6 +202,26 @@ def _point(row: pd.Series, frame: pd.DataFrame) -> dict:
     }
 
 
+RESIMULATE_RTOL = 1e-5
+"""Relative tolerance of a re-simulated stored metric: the reference path's results move with
+the evaluation order of its right-hand side (a peak of the plugged machine's transient by
+1.1e-6 at rtol 1e-8), so 1,000 times its tolerance."""
+RESIMULATE_FLOOR = 1e-9
+"""Absolute floor, as a fraction of the largest stored value of the metric's unit in the row
+(round-off quantities, such as the coupling mismatch of ~1e-12 J, are compared to it)."""
+
+
+def _same_metric(row: pd.Series, columns: list[str], col: str, new: float) -> bool:
+    """Whether the re-simulated ``new`` matches the stored ``row[col]`` (``SCENARIO:`` prefix allowed)."""
+    unit = metrics.BY_NAME[col.split(":")[-1]].unit
+    values = [abs(float(row[c])) for c in columns if metrics.BY_NAME[c.split(":")[-1]].unit == unit]
+    scale = max((v for v in values if math.isfinite(v)), default=0.0)
+    old = float(row[col])
+    if math.isnan(old) or math.isnan(new):
+        return math.isnan(old) and math.isnan(new)
+    return math.isclose(new, old, rel_tol=RESIMULATE_RTOL, abs_tol=RESIMULATE_FLOOR * scale)
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
 def test_stored_claims_samples_resimulate():
@@ -215,8 +235,7 @@ def test_stored_claims_samples_resimulate():
         new = robustness.evaluate(_point(row, frame), doc["engine"], doc["rtol"])
         assert new["status"] == "ok"
         for col in doc["metrics"]:
-            a, b = float(row[col]), float(new[col])
-            assert (math.isnan(a) and math.isnan(b)) or b == pytest.approx(a, rel=1e-6, abs=1e-12), (i, col)
+            assert _same_metric(row, doc["metrics"], col, float(new[col])), (i, col, row[col], new[col])
         for col in [c for c in frame.columns if c.startswith(("claim:", "verdict:"))]:
             assert new[col] == row[col], (i, col)
 
@@ -236,8 +255,7 @@ def test_stored_morris_samples_resimulate(scenario):
         inputs = {k: row[k] for k in names} | doc["fixed"]
         m = scenarios.run(scenario, inputs, rtol=doc["rtol"], engine=doc["engine"]).metrics
         for col in doc["metrics"]:
-            a, b = float(row[col]), float(m[col])
-            assert (math.isnan(a) and math.isnan(b)) or b == pytest.approx(a, rel=1e-6, abs=1e-12), (i, col)
+            assert _same_metric(row, doc["metrics"], col, float(m[col])), (i, col, row[col], m[col])
 
 
 def test_residual_scales_by_tolerance_and_handles_signs_and_bounds():
