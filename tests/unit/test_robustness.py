@@ -203,23 +203,43 @@ def _point(row: pd.Series, frame: pd.DataFrame) -> dict:
 
 
 RESIMULATE_RTOL = 1e-5
-"""Relative tolerance of a re-simulated stored metric: the reference path's results move with
-the evaluation order of its right-hand side (a peak of the plugged machine's transient by
-1.1e-6 at rtol 1e-8), so 1,000 times its tolerance."""
+"""Least relative tolerance of a re-simulated stored metric: the reference path's results move
+with the evaluation order of its right-hand side and the steps it takes (a peak of the plugged
+machine's transient by 1.1e-6 at rtol 1e-8); at least 100 times the sweep's own tolerance (a
+peak battery current of the claims sweep, at rtol 1e-6, moved 2.9e-5: the stored value is
+3.5e-5 from the converged one, the new 5.5e-6)."""
 RESIMULATE_FLOOR = 1e-9
-"""Absolute floor, as a fraction of the largest stored value of the metric's unit in the row
-(round-off quantities, such as the coupling mismatch of ~1e-12 J, are compared to it)."""
+"""Least absolute floor, as a fraction of the largest stored value of the metric's unit in the
+row (round-off quantities, such as the coupling mismatch of ~1e-12 J, are compared to it); at
+least 10 times the sweep's tolerance of it: an energy difference of integrated ledger states
+carries their error, ~rtol times their size (2.84 J of energy to the battery moved 1.1e-3 J)."""
+SOLVER_WORK = ("rhs_evaluations",)
+"""Metrics that count the solver's work, not results (they change with the Jacobian given)."""
+LEDGER_BOUND = 1e-6
+"""The ledger's residual measures the integration error: it must stay below this bound (or
+the stored value), not repeat its digits."""
 
 
-def _same_metric(row: pd.Series, columns: list[str], col: str, new: float) -> bool:
-    """Whether the re-simulated ``new`` matches the stored ``row[col]`` (``SCENARIO:`` prefix allowed)."""
-    unit = metrics.BY_NAME[col.split(":")[-1]].unit
-    values = [abs(float(row[c])) for c in columns if metrics.BY_NAME[c.split(":")[-1]].unit == unit]
-    scale = max((v for v in values if math.isfinite(v)), default=0.0)
+def _same_metric(row: pd.Series, columns: list[str], col: str, new: float, rtol: float) -> bool:
+    """Whether the re-simulated ``new`` matches the stored ``row[col]`` (``SCENARIO:`` prefix
+    allowed) of a sweep run at ``rtol``; the solver's work is not compared."""
+    name = col.split(":")[-1]
     old = float(row[col])
+    if name in SOLVER_WORK:
+        return True
+    if name == "ledger_residual":
+        return new <= max(LEDGER_BOUND, old)
+    unit = metrics.BY_NAME[name].unit
+    values = [
+        abs(float(row[c]))
+        for c in columns
+        if metrics.BY_NAME[c.split(":")[-1]].unit == unit and c.split(":")[-1] not in SOLVER_WORK
+    ]
+    scale = max((v for v in values if math.isfinite(v)), default=0.0)
     if math.isnan(old) or math.isnan(new):
         return math.isnan(old) and math.isnan(new)
-    return math.isclose(new, old, rel_tol=RESIMULATE_RTOL, abs_tol=RESIMULATE_FLOOR * scale)
+    tol, floor = max(RESIMULATE_RTOL, 100.0 * rtol), max(RESIMULATE_FLOOR, 10.0 * rtol)
+    return math.isclose(new, old, rel_tol=tol, abs_tol=floor * scale)
 
 
 @pytest.mark.slow
@@ -235,7 +255,8 @@ def test_stored_claims_samples_resimulate():
         new = robustness.evaluate(_point(row, frame), doc["engine"], doc["rtol"])
         assert new["status"] == "ok"
         for col in doc["metrics"]:
-            assert _same_metric(row, doc["metrics"], col, float(new[col])), (i, col, row[col], new[col])
+            same = _same_metric(row, doc["metrics"], col, float(new[col]), doc["rtol"])
+            assert same, (i, col, row[col], new[col])
         for col in [c for c in frame.columns if c.startswith(("claim:", "verdict:"))]:
             assert new[col] == row[col], (i, col)
 
@@ -255,7 +276,8 @@ def test_stored_morris_samples_resimulate(scenario):
         inputs = {k: row[k] for k in names} | doc["fixed"]
         m = scenarios.run(scenario, inputs, rtol=doc["rtol"], engine=doc["engine"]).metrics
         for col in doc["metrics"]:
-            assert _same_metric(row, doc["metrics"], col, float(m[col])), (i, col, row[col], m[col])
+            same = _same_metric(row, doc["metrics"], col, float(m[col]), doc["rtol"])
+            assert same, (i, col, row[col], m[col])
 
 
 def test_residual_scales_by_tolerance_and_handles_signs_and_bounds():
