@@ -727,8 +727,9 @@ def parser() -> argparse.ArgumentParser:
         "--engine",
         choices=ENGINES,
         default="scipy",
-        help="scipy (the reference, default; rtol 1e-8) or diffrax (compiled, rtol 1e-6; the first "
-        "run compiles, later ones read the disk cache)",
+        help="scipy (the reference, default; rtol 1e-8), diffrax (compiled, rtol 1e-6; the first "
+        "run compiles, later ones read the disk cache) or idaklu (SUNDIALS IDA on generated C, rtol "
+        "1e-6; compiled once per drive structure, cached on disk)",
     )
     r.set_defaults(func=_cmd_run)
     q = sub.add_parser(
@@ -862,8 +863,8 @@ def _sweep_parser(sub, scen: str) -> None:
         "--engine",
         choices=ENGINES,
         default="scipy",
-        help="scipy (the reference, default; rtol 1e-8) or diffrax (compiled, rtol 1e-6; each task's "
-        "samples solved together)",
+        help="scipy (the reference, default; rtol 1e-8), diffrax (compiled, rtol 1e-6; each task's "
+        "samples solved together) or idaklu (SUNDIALS IDA on generated C, rtol 1e-6)",
     )
     w.set_defaults(func=_cmd_sweep)
 

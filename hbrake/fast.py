@@ -37,8 +37,9 @@ if "xla_cpu_use_fusion_emitters" not in os.environ.get("XLA_FLAGS", ""):
 jax.config.update("jax_enable_x64", True)
 jax.config.update("jax_platforms", "cpu")
 
-CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR", Path.home() / ".cache" / "hbrake" / "jax"))
-"""JAX's persistent compilation cache (``HBRAKE_CACHE_DIR`` overrides it)."""
+CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR", Path.home() / ".cache" / "hbrake")) / "jax"
+"""JAX's persistent compilation cache, the ``jax`` folder of ``HBRAKE_CACHE_DIR`` (default
+``~/.cache/hbrake``; the IDAKLU engine's is ``idaklu`` beside it)."""
 jax.config.update("jax_compilation_cache_dir", str(CACHE_DIR))
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)

@@ -712,11 +712,11 @@ def takeover_state(segs: list[Segment]) -> tuple[float, np.ndarray] | None:
 
 
 def solver_name(scenario: str, engine: str, parameters: dict | None = None, solver: str = "auto") -> str:
-    """The solver a run of ``scenario`` uses: ``lsoda`` on ``scipy``; on ``diffrax``, ``solver``
-    or the choice :func:`hbrake.fast.solver_for` makes for ``auto`` (``parameters``: the
-    resolved inputs, default the register's)."""
+    """The solver a run of ``scenario`` uses: ``lsoda`` on ``scipy``, ``ida`` on ``idaklu``; on
+    ``diffrax``, ``solver`` or the choice :func:`hbrake.fast.solver_for` makes for ``auto``
+    (``parameters``: the resolved inputs, default the register's)."""
     if engine != "diffrax":
-        return "lsoda"
+        return "ida" if engine == "idaklu" else "lsoda"
     from hbrake import fast
 
     return fast.solver_for(build(scenario, resolve(scenario) if parameters is None else parameters), solver)

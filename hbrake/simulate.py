@@ -298,6 +298,74 @@ def _compiled_segment(
     return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
 
 
+class HermiteDense:
+    """Cubic Hermite interpolation through a solver's steps (their states and derivatives).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Step times (increasing).
+    y, yp : numpy.ndarray
+        States and their derivatives at ``t`` (states × steps).
+    """
+
+    def __init__(self, t: np.ndarray, y: np.ndarray, yp: np.ndarray):
+        self.t, self.y, self.yp = t, y, yp
+
+    def __call__(self, t) -> np.ndarray:
+        """The states at the times ``t`` (states × times; a vector for a scalar ``t``).
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Times within the steps (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            The interpolated states.
+        """
+        ts = np.atleast_1d(np.asarray(t, float))
+        k = np.clip(np.searchsorted(self.t, ts, side="right") - 1, 0, self.t.size - 2)
+        h = self.t[k + 1] - self.t[k]
+        s = (ts - self.t[k]) / h
+        h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
+        h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
+        y, yp = self.y, self.yp
+        out = h00 * y[:, k] + h10 * h * yp[:, k] + h01 * y[:, k + 1] + h11 * h * yp[:, k + 1]
+        return out[:, 0] if np.ndim(t) == 0 else out
+
+
+def _idaklu_segment(
+    phase: Phase,
+    drive: Drive,
+    y0,
+    t0: float,
+    t1: float,
+    crossings: Sequence[tuple[str, int, float]],
+    rtol: float,
+) -> Segment:
+    from hbrake import idaklu
+
+    sol = idaklu.solve(drive, y0, t0, t1, crossings, rtol)
+    names = [name for name, _, _ in crossings] + [None] * (idaklu.MAX_CROSSINGS - len(crossings)) + ["domain"]
+    fired = None if sol.fired is None else names[sol.fired]
+    keep = np.append(np.diff(sol.t) > 0.0, True)  # one point per time
+    t, y, yp = sol.t[keep], sol.y[:, keep], sol.yp[:, keep]
+    check_domain(drive, t, y, on_boundary=fired == "domain")
+    if sol.flag < 0:
+        # No physical cause on the accepted steps: the reference path from the segment's start
+        # names the cause (it raises), or the solver's failure is reported.
+        _scipy_segment(phase, drive, y0, t0, t1, crossings, DEFAULT_RTOL["scipy"])
+        raise SimulationError(
+            f"IDA failed between t = {t0:.6g} and {t1:.6g} s ({state_text(drive, np.asarray(y0))}): "
+            f"{sol.message}; the reference engine (--engine scipy) runs this segment"
+        )
+    if fired == "domain":
+        raise SimulationError(f"solver failed at t = {t[-1]:.6g} s ({state_text(drive, y[:, -1])})")
+    return Segment(phase, drive, t, y, HermiteDense(t, y, yp), fired, sol.steps)
+
+
 def _instant(phase: Phase, drive: Drive, y, t0: float, t1: float, fired: str | None) -> Segment:
     """A segment of no (or negligible) duration: the state holds from ``t0`` to ``t1``."""
     y = np.asarray(y, float)
@@ -380,12 +448,15 @@ def _demand(drive: Drive, out: dict, k: int) -> str:
     )
 
 
-ENGINES = ("scipy", "diffrax")
+ENGINES = ("scipy", "diffrax", "idaklu")
 """``scipy``: scipy's LSODA on the traced right-hand side and Jacobian (:mod:`hbrake.traced`;
-the reference); ``diffrax``: the compiled path (:mod:`hbrake.fast`)."""
-DEFAULT_RTOL = {"scipy": 1e-8, "diffrax": 1e-6}
+the reference); ``diffrax``: the compiled path (:mod:`hbrake.fast`); ``idaklu``: SUNDIALS
+IDA + KLU on the traced functions as generated C (:mod:`hbrake.idaklu`)."""
+DEFAULT_RTOL = {"scipy": 1e-8, "diffrax": 1e-6, "idaklu": 2e-7}
 """Relative tolerance of each engine when none is given: where halving it moves no result
-metric by more than 0.1 % (benchmarks/run.py, column "at rtol/2")."""
+metric by more than 0.1 % (benchmarks/run.py, column "at rtol/2"); on ``idaklu`` also where
+the energy ledger closes to 1e-6 on every variant (at 1e-6 two hybrid variants left 1.6e-6
+and 1.8e-6; at 2e-7 ≤ 1.2e-7)."""
 
 
 def simulate(
@@ -423,6 +494,8 @@ def simulate(
             seg = _instant(phase, drive, y, t, t_next, None)
         elif engine == "scipy":
             seg = _scipy_segment(phase, drive, y, t, t_next, crossings, rtol)
+        elif engine == "idaklu":
+            seg = _idaklu_segment(phase, drive, y, t, t_next, crossings, rtol)
         else:
             seg = _compiled_segment(phase, drive, y, t, t_next, crossings, rtol, solver)
         segments.append(seg)

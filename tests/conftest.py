@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from hbrake.scenarios import SCENARIOS, run
+from hbrake.simulate import DEFAULT_RTOL
 
 BASELINE_CASES = json.loads((Path(__file__).parent / "fixtures" / "metrics_baseline.json").read_text())
 
@@ -42,18 +43,19 @@ def scenario_of(variant: str) -> str:
 _cache: dict = {}
 
 
-COMPILED_RTOL = 1e-6
-"""Tolerance of the compiled-path cases ``SCENARIO@diffrax``."""
+COMPILED_RTOL = {"diffrax": 1e-6, "idaklu": DEFAULT_RTOL["idaklu"]}
+"""Tolerance of the compiled-engine cases ``SCENARIO@diffrax`` and ``SCENARIO@idaklu``."""
 
 
 def simulated(variant: str):
-    """The result of ``variant`` (a name of :data:`VARIANTS`, or ``NAME@diffrax``: a scenario's
-    defaults or a variant on the compiled path), simulated once per session."""
+    """The result of ``variant`` (a name of :data:`VARIANTS`, or ``NAME@ENGINE``, ENGINE
+    ``diffrax`` or ``idaklu``: a scenario's defaults or a variant on a compiled engine),
+    simulated once per session."""
     if variant not in _cache:
-        if variant.endswith("@diffrax"):
-            base = variant.removesuffix("@diffrax")
+        if "@" in variant:
+            base, engine = variant.split("@")
             overrides = None if base in SCENARIOS else VARIANTS[base]
-            _cache[variant] = run(scenario_of(base), overrides, engine="diffrax", rtol=COMPILED_RTOL)
+            _cache[variant] = run(scenario_of(base), overrides, engine=engine, rtol=COMPILED_RTOL[engine])
         else:
             _cache[variant] = run(scenario_of(variant), VARIANTS[variant])
     return _cache[variant]

@@ -2,7 +2,8 @@
 
 Each variant of ``conftest.VARIANTS`` (the three scenarios, both battery couplings, each
 setting of the regenerative bound ``foc.regen_bound``, the auxiliary motor's own pack, a
-late engagement) and the compiled path (``engine="diffrax"``) on the three scenarios runs every check:
+late engagement) and the compiled engines (``engine="diffrax"``, ``engine="idaklu"``) on the
+three scenarios runs every check:
 
 * the energy ledger closes (relative residual ≤ 1e-6);
 * after the brake the speed falls monotonically to the supply cut and never goes below 0;
@@ -30,6 +31,8 @@ DEFAULT_PROFILE = (
     "hybrid_thesis_coupling",
     "regen@diffrax",
     "hybrid@diffrax",
+    "regen@idaklu",
+    "hybrid@idaklu",
 )
 """Cases in which the drive follows the speed command up to the brake: braking starts there."""
 CASES = sorted(VARIANTS) + [
@@ -38,6 +41,11 @@ CASES = sorted(VARIANTS) + [
     "hybrid@diffrax",
     "regen_bound_power@diffrax",
     "hybrid_bound_power@diffrax",
+    "plug@idaklu",
+    "regen@idaklu",
+    "hybrid@idaklu",
+    "regen_bound_power@idaklu",
+    "hybrid_bound_power@idaklu",
 ]
 POWER_BOUND = [c for c in CASES if VARIANTS.get(c.split("@")[0], {}).get("foc.regen_bound") == "power"]
 """Cases with ``foc.regen_bound = power``: the main motor's input power stays ≤ 0 while it brakes."""
@@ -204,10 +212,11 @@ def test_power_bound_keeps_the_input_power_negative(case):
     assert m["energy_mech_brake_j"] > 0.0
 
 
+@pytest.mark.parametrize("engine", ["diffrax", "idaklu"])
 @pytest.mark.parametrize("variant", ["regen_bound_power", "hybrid_bound_power"])
-def test_compiled_path_runs_the_power_bound(variant):
+def test_compiled_path_runs_the_power_bound(variant, engine):
     # the compiled engine against the reference: the same stop, energies and takeover
-    ref, comp = result(variant).metrics, result(f"{variant}@diffrax").metrics
+    ref, comp = result(variant).metrics, result(f"{variant}@{engine}").metrics
     for k in ("braking_duration_s", "energy_to_battery_j", "energy_mech_brake_j", "omega_m_takeover_rad_s"):
         assert comp[k] == pytest.approx(ref[k], rel=1e-3), (k, ref[k], comp[k])
 
@@ -218,9 +227,10 @@ COMPILED = 1e-3
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("engine", ["diffrax", "idaklu"])
 @pytest.mark.parametrize("variant", sorted(VARIANTS))
-def test_compiled_path_agrees_on_every_variant(variant):
-    ref, comp = result(variant).metrics, result(f"{variant}@diffrax").metrics
+def test_compiled_path_agrees_on_every_variant(variant, engine):
+    ref, comp = result(variant).metrics, result(f"{variant}@{engine}").metrics
     assert comp["ledger_residual"] <= LEDGER and ref["ledger_residual"] <= LEDGER
     for k in RESULTS:
         a, b = ref[k], comp[k]

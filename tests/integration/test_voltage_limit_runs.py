@@ -53,7 +53,7 @@ def test_regenerative_bound_scales_with_the_flux_squared(study):
 
 def test_compiled_path_runs_the_option():
     ref = simulated("regen_voltage_limit")
-    res = run("regen", ON, engine="diffrax", rtol=COMPILED_RTOL)
+    res = run("regen", ON, engine="diffrax", rtol=COMPILED_RTOL["diffrax"])
     ours, theirs = json.loads(res.to_json()), json.loads(ref.to_json())
     for name, old in theirs.items():
         if metrics.BY_NAME[name].kind == "numerics" or old is None:
