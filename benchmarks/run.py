@@ -43,6 +43,7 @@ from hbrake.scenarios import SCENARIOS, run  # noqa: E402
 QUICK = "--quick" in sys.argv
 ROUTES = (
     ("scipy", "lsoda", 1e-8),
+    ("idaklu", "ida", 2e-7),
     ("diffrax", "auto", 1e-6),
     ("diffrax", "kvaerno5", 1e-6),
     ("diffrax", "auto", 1e-5),
@@ -55,7 +56,8 @@ ROUTES = (
         ("diffrax", "tsit5", 1e-6),
     )
 )
-"""(engine, solver, rtol) of each route measured (``auto``: what ``run(..., engine="diffrax")``
+"""(engine, solver, rtol) of each route measured (``ida``: SUNDIALS IDA on generated C, the
+``idaklu`` engine at its default tolerance; ``auto``: what ``run(..., engine="diffrax")``
 uses, Rodas5P with the FOC machine and Tsit5 for plug; ``kvaerno5``: the implicit Runge–Kutta
 method with our Newton setting; ``kvaerno5_default``: with diffrax's default Newton settings)."""
 RESULTS = metrics.result_names()
@@ -114,7 +116,7 @@ def routes() -> None:
                 flush=True,
             )
     print(
-        "work: right-hand-side evaluations (scipy) or accepted steps (diffrax); cpu: best of 5 "
+        "work: right-hand-side evaluations (scipy) or accepted steps (diffrax, idaklu); cpu: best of 5 "
         "process CPU time (less sensitive than the wall time to other load on a shared machine)"
     )
 
@@ -214,10 +216,15 @@ def startup() -> None:
                 [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
             )
             print(f"  {label:25s} {time.perf_counter() - t0:6.2f} s (in-process {float(inner.stdout):.2f} s)")
-    cli = [str(Path(sys.executable).with_name("hbrake")), "run", "hybrid", "--json"]
-    t0 = time.perf_counter()
-    subprocess.run(cli, capture_output=True, check=True, cwd=ROOT)
-    print(f"  hbrake run hybrid --json (the CLI, reference path) {time.perf_counter() - t0:6.2f} s")
+    for engine in ("scipy", "idaklu"):
+        cli = [sys.executable, "-m", "hbrake", "run", "hybrid", "--json", "--engine", engine]
+        subprocess.run(cli, capture_output=True, check=True, cwd=ROOT)  # a warm disk cache
+        walls = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            subprocess.run(cli, capture_output=True, check=True, cwd=ROOT)
+            walls.append(time.perf_counter() - t0)
+        print(f"  hbrake run hybrid --engine {engine:6s} (the CLI), median of 5 {sorted(walls)[2]:6.2f} s")
 
 
 OLD_COMMIT = "70a3f97"
