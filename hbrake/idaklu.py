@@ -32,7 +32,8 @@ import os
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+import threading
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -132,6 +133,8 @@ class Solver:
     """Generated C (else CasADi's virtual machine)."""
     keep: tuple
     """The functions the solver points to (kept alive with it)."""
+    lock: threading.Lock = field(default_factory=threading.Lock)
+    """One solve at a time (the solver group holds its integrator's state)."""
 
 
 def _expressions(structure: Any, n_leaves: int) -> tuple[dict, int, int]:
@@ -306,7 +309,8 @@ def solve(drive: Drive, y0: np.ndarray, t0: float, t1: float, crossings, rtol: f
     # inactive until it leaves zero) and fires falling.
     assert (g0 >= 0.0).all(), f"an event starts negative: {g0}"
     yp0 = np.asarray(s.rates(t0, y0, p)).ravel()
-    sol = s.group.solve(np.array([t0, t1]), np.array([]), y0[None], yp0[None], p[None])[0]
+    with s.lock:
+        sol = s.group.solve(np.array([t0, t1]), np.array([]), y0[None], yp0[None], p[None])[0]
     t = np.asarray(sol.t)
     y = np.asarray(sol.y).reshape(t.size, s.size).T
     yp = np.asarray(sol.yp).reshape(t.size, s.size).T
