@@ -21,11 +21,11 @@ import jax
 import numpy as np
 
 from hbrake import components as c
-from hbrake.battery import BatteryModel
 from hbrake.control import CurrentRegulatorGains, SpeedCommand, SpeedController
 from hbrake.drive import Drive
-from hbrake.machine import DqModel, SaturableDqModel, fixed_supply_rates
+from hbrake.machine import DqModel, fixed_supply_rates
 from hbrake.simulate import DEFAULT_RTOL
+from hbrake.tree import SLOTS
 
 XLA_FLAG = "--xla_cpu_use_fusion_emitters=false"
 """XLA's CPU code generation for fusions, the older emitters (unless ``XLA_FLAGS`` already
@@ -86,10 +86,8 @@ def _register_dataclass(cls) -> None:
     jax.tree_util.register_pytree_node(cls, flatten, unflatten)
 
 
-_DQ_SLOTS = ("w_b", "X_ml", "X_ls", "X_lr", "a_s", "a_r", "k_T", "pole_pairs", "R_s", "R_r")
-_register_slots(DqModel, _DQ_SLOTS)
-_register_slots(SaturableDqModel, (*_DQ_SLOTS, "a", "b", "F_base", "k_sat", "X_m"))
-_register_slots(BatteryModel, ("E_0", "R", "A", "B", "Q", "KQ", "Q_10", "inv_tau", "V_max"))
+for _cls, _fields in SLOTS.items():
+    _register_slots(_cls, _fields)
 for _cls in (
     SpeedController,
     CurrentRegulatorGains,
