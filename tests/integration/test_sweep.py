@@ -351,7 +351,8 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
     """After Dask's allowed failures the task's samples are rows ``failed`` with the cause; the
     sweep completes (they are not lost, nor the sweep)."""
     monkeypatch.setattr(sweep, "run_chunk", _dies)
-    out = sweep.run("plug", "lhs", 8, 3, workers=1, out=tmp_path / "d.parquet")
+    # One task of the 8 samples (each task costs Dask's allowed failures in worker restarts).
+    out = sweep.run("plug", "lhs", 8, 3, workers=1, out=tmp_path / "d.parquet", chunk=8)
     assert len(out) == 8 and (out.status == "failed").all()
     assert out.cause.str.contains("KilledWorker").all(), out.cause.iloc[0]
     doc = json.loads((tmp_path / "d.manifest.json").read_text())
