@@ -3,7 +3,11 @@
 #   make book        strict Jupyter Book build into _build/html
 #   make pdf         the whole book as one PDF, _build/pdf/hbrake.pdf (single-page build printed by Chromium)
 #   make lint        ruff check (package, tests, benchmarks, book/_ext, notebooks), ruff format --check, mypy
-#   make test        lint, unit tests, nbval over book/ notebooks, strict book build, browser check
+#   make test        a reader's check: lint, the tests that are not slow, nbval of every notebook (both in
+#                    another floating-point environment, tests/fpenv.py), strict build, browser check
+#   make test-all    make test, then the slow tier, the PDF and its check (what .ci/run calls)
+#   make notebooks   re-execute every notebook in place, with its display ledger (hbrake.display)
+#   make spread      measure the spread of every shown number in the other environments (data/spread/)
 #   make benchmark   benchmarks/run.py (when present)
 #   make clean       remove _build
 #
@@ -26,10 +30,10 @@ JB_BUILD = $(VENV)/bin/jupyter-book build . -W -n --keep-going
 LINT_PY = hbrake tests benchmarks book/_ext
 NOTEBOOKS = $(shell find book -name '*.ipynb' -not -path '*/.ipynb_checkpoints/*' -not -path '*/_build/*' 2>/dev/null | sort)
 
-.PHONY: help venv system-deps book pdf lint test benchmark clean notebooks
+.PHONY: help venv system-deps book pdf lint test test-all benchmark clean notebooks spread
 
 help:
-	@echo "targets: book pdf lint test notebooks benchmark clean venv system-deps"
+	@echo "targets: book pdf lint test test-all notebooks spread sweeps benchmark clean venv system-deps"
 
 venv: $(VENV)/.installed
 
@@ -70,40 +74,61 @@ lint: $(VENV)/.installed
 	echo "lint: ruff check, ruff format --check and mypy in $$(( $$(date +%s) - start )) s"; \
 	exit $$rc
 
-test: $(VENV)/.installed system-deps
-	@echo "== [0/4] lint and types (make lint)"
-	@$(MAKE) --no-print-directory lint
-	@echo "== [1/4] unit tests (pytest -m 'not browser' tests/)"
-	@rc=0; $(PY) -m pytest -m "not browser" tests/ || rc=$$?; \
-	if [ $$rc -eq 5 ]; then echo "unit tests: none collected yet"; \
-	elif [ $$rc -ne 0 ]; then exit $$rc; fi
-	@echo "== [2/4] nbval: re-execute every notebook in book/"
-	@if [ -z "$(NOTEBOOKS)" ]; then \
-	  echo "nbval: no notebooks in book/ yet - skipping"; \
-	else \
-	  start=$$(date +%s); \
-	  $(PY) -m pytest --nbval --nbval-current-env --nbval-sanitize-with book/sanitize.cfg \
-	    -p no:cacheprovider book/; \
-	  echo "nbval: executed $(words $(NOTEBOOKS)) notebook(s) in $$(( $$(date +%s) - start )) s"; \
-	fi
-	@echo "== [3/4] strict book build, and the PDF"
-	$(JB_BUILD)
-	@$(MAKE) --no-print-directory pdf
-	@echo "== [4/4] browser check of _build/html, and of the PDF"
-	$(PY) -m pytest -m browser -p no:cacheprovider tests/integration/test_book_browser.py \
-	  tests/integration/test_pdf.py
+# The reader's tier: lint, the tests that are not slow, nbval of every notebook, the strict build and
+# the browser check of the HTML. The tests and nbval run on both cores (pytest-xdist; nbval with
+# --dist loadfile, so that a notebook's cells stay in one kernel) and in another floating-point
+# environment than the one that stored the outputs (tests/fpenv.py: another OpenBLAS core type,
+# numpy's SIMD dispatch and XLA's instruction set limited). Measured times: README.md.
+PYTEST_FAST = $(FPENV) $(PY) -m pytest -n $(JOBS) --durations=15 -p no:cacheprovider
+FPENV = $(PY) tests/fpenv.py exec --
+JOBS ?= 2
+NBVAL = --nbval --nbval-current-env --nbval-sanitize-with book/sanitize.cfg --dist loadfile
 
-# Re-execute every notebook in place (after a model change), then drop the per-cell
-# execution timestamps and merge split stream outputs so that the stored notebooks stay
-# deterministic, and record in each notebook's metadata the hbrake version, git commit
-# (-dirty if tracked files differ from it) and requirements.lock hash that executed it.
+test: $(VENV)/.installed system-deps
+	@start=$$(date +%s); \
+	echo "== [0/4] lint and types (make lint)"; \
+	$(MAKE) --no-print-directory lint; \
+	echo "== [1/4] tests that are not slow, and nbval of every notebook (tests/fpenv.py's environment)"; \
+	$(FPENV) $(PY) tests/prime_cache.py; \
+	$(PYTEST_FAST) -m "not slow and not browser" tests/ $(NBVAL) $(NOTEBOOKS); \
+	echo "== [2/4] strict book build"; \
+	$(JB_BUILD); \
+	echo "== [3/4] browser check of _build/html"; \
+	$(PY) -m pytest -m browser -p no:cacheprovider tests/integration/test_book_browser.py; \
+	echo "make test: $$(( $$(date +%s) - start )) s"
+
+# Everything: make test, then the slow tier (random inputs, every engine over every variant, Dask
+# clusters, the wheel, the full stored-result check) and the PDF with its check. .ci/run calls it.
+test-all: test
+	@start=$$(date +%s); \
+	echo "== [4/5] the slow tier (tests/fpenv.py's environment)"; \
+	$(PYTEST_FAST) -m "slow and not browser" tests/; \
+	echo "== [5/5] the PDF and its check"; \
+	$(MAKE) --no-print-directory pdf; \
+	$(PY) -m pytest -m browser -p no:cacheprovider tests/integration/test_pdf.py; \
+	echo "make test-all (after make test): $$(( $$(date +%s) - start )) s"
+
+# Re-execute every notebook in place (after a model change; two at a time, each with its display
+# ledger: hbrake.display), then drop the per-cell execution timestamps and merge split stream
+# outputs so that the stored notebooks stay deterministic, and record in each notebook's metadata
+# its ledger and the hbrake version, git commit (-dirty if tracked files differ from it) and
+# requirements.lock hash that executed it.
 # The record is taken before executing: the execution itself rewrites the notebooks.
 notebooks: $(VENV)/.installed
-	@prov=$$(mktemp); trap 'rm -f "$$prov"' EXIT; \
+	@prov=$$(mktemp); led=$$(mktemp -d); trap 'rm -rf "$$prov" "$$led"' EXIT; \
 	$(PY) book/_ext/provenance.py snapshot > "$$prov"; \
-	for nb in $(NOTEBOOKS); do echo "executing $$nb"; \
-	  (cd $$(dirname $$nb) && ../$(VENV)/bin/jupyter-execute --inplace $$(basename $$nb)) || exit 1; done; \
-	$(PY) book/_ext/strip_execution_metadata.py --provenance "$$prov" $(NOTEBOOKS)
+	$(PY) book/_ext/execute.py --ledgers "$$led" $(NOTEBOOKS); \
+	$(PY) book/_ext/strip_execution_metadata.py --provenance "$$prov" --ledgers "$$led" $(NOTEBOOKS)
+
+# The spread of every number the book shows, measured: the notebooks executed (copies; the stored
+# ones stay) in each environment of benchmarks/spread.py, their display ledgers compared with the
+# stored ones (book/_ext/spread.py -> data/spread/notebooks.json), and the metrics' spread over
+# every variant on both engines (benchmarks/spread.py -> data/spread/metrics_*.csv). After `make
+# notebooks`; tests/integration/test_display.py checks the stored outputs against it.
+spread: $(VENV)/.installed
+	$(PY) book/_ext/spread.py --out data/spread/notebooks.json $(NOTEBOOKS)
+	$(PY) benchmarks/spread.py --engine scipy --out data/spread
+	$(PY) benchmarks/spread.py --engine diffrax --out data/spread
 
 benchmark: $(VENV)/.installed
 	@if [ -f benchmarks/run.py ]; then $(PY) benchmarks/run.py; \

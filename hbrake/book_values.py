@@ -11,20 +11,24 @@ from collections.abc import Mapping
 
 import pandas as pd
 
+from hbrake.display import Precision
 from hbrake.glue import gl
 
 
-def glue_all(values: Mapping[str, float | int | tuple[float, int]], sig: int = 6) -> None:
+def glue_all(
+    values: Mapping[str, float | int | tuple[float, int | Precision]], sig: int | None = None
+) -> None:
     """Glue every value of ``values`` under its name, without displaying it.
 
     Parameters
     ----------
     values : mapping of str to float, int or tuple
         Glue name to value. ``int`` values (counts, pole numbers) are glued as integers,
-        a ``(value, digits)`` pair as a float rounded to ``digits`` significant digits,
-        everything else as a float rounded to ``sig`` significant digits.
+        a ``(value, digits)`` pair as a float rounded to ``digits`` significant digits (or at a
+        :class:`~hbrake.display.Precision`, e.g. :data:`~hbrake.display.EXACT` for a thesis value),
+        everything else as a float at the precision of ``sig`` (:func:`hbrake.glue.gl`).
     sig : int, optional
-        Significant digits of the float values (default 6).
+        Significant digits of the float values (default: :data:`hbrake.display.DERIVED`).
 
     Returns
     -------

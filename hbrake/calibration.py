@@ -56,6 +56,8 @@ from scipy.optimize import least_squares
 from hbrake import assumptions, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import Factor
 from hbrake._validate import exit_with
+from hbrake.display import Number as N
+from hbrake.display import formatted, frame
 
 SHARE_OF_MAX = 0.1
 """Morris μ*, as a share of the largest for the metric, from which an input is fitted."""
@@ -492,9 +494,9 @@ def inputs_table(summary: dict) -> pd.DataFrame:
                 "input": name,
                 "unit": f["unit"],
                 "plausible": rng,
-                "default": d if isinstance(d, str) else f"{d:.4g}",
-                "calibrated": best[name] if isinstance(best[name], str) else f"{best[name]:.4g}",
-                "narrowing": nar,
+                "default": d if isinstance(d, str) else f"{N(d):.4g}",
+                "calibrated": best[name] if isinstance(best[name], str) else f"{N(best[name]):.4g}",
+                "narrowing": "" if math.isnan(nar) else formatted(nar, ".3g"),
                 "determined": "option" if f["levels"] else ("yes" if nar <= DETERMINED else "no"),
             }
         )
@@ -514,7 +516,7 @@ def residuals_table(summary: dict) -> pd.DataFrame:
         {k: [summary[v][i] for i in ids] for k, v in cols.items()}, index=pd.Index(ids, name="id")
     )
     out.insert(0, "half", ["fit" if i in summary["fit_rows"] else "judge" for i in ids])
-    return out.round(2)
+    return frame(out, ".2f")
 
 
 def pairs_table(summary: dict) -> pd.DataFrame:
@@ -522,7 +524,7 @@ def pairs_table(summary: dict) -> pd.DataFrame:
     rows = [
         {
             "rows": " & ".join(p["rows"]),
-            "closest (RMS excess)": round(p["cost"], 3),
+            "closest (RMS excess)": formatted(p["cost"], ".3f"),
             "verdict": "apart" if p["cost"] > APART else "reproduced together by the fit",
         }
         for p in summary["pairs"]
@@ -601,7 +603,7 @@ def phrases(summary: dict) -> dict[str, str]:
         or "none",
         "cal_better": _names(i for i in summary["fit_rows"] if abs(r_cal[i]) < abs(r_def[i]) - 0.5),
         "cal_worse": _names(i for i in summary["judge_rows"] if abs(r_cal[i]) > abs(r_def[i]) + 0.5),
-        "cal_moved": ", ".join(f"`{k}` ({100 * abs(b - a):.0f} % of its range)" for k, a, b in moved),
+        "cal_moved": ", ".join(f"`{k}` ({N(100 * abs(b - a)):.0f} % of its range)" for k, a, b in moved),
         "cal_verdict_every": (
             "**A plausible input point reproduces every substantive value within its tolerance.**"
             if met
@@ -673,7 +675,7 @@ def main(argv: list[str] | None = None) -> int:
     points = points.astype({c: "str" for c in summary["options"]})
     sweep.write_table(points, a.out / POINTS)
     sweep._write_json(a.out / FILE, summary)
-    print(f"calibration: {len(points)} points, {summary['wall_s']:.0f} s", file=sys.stderr)
+    print(f"calibration: {len(points)} points, {N(summary['wall_s']):.0f} s", file=sys.stderr)
     return 0
 
 

@@ -220,14 +220,23 @@ def _dumps(document: dict) -> str:
     return json.dumps(_finite(document), allow_nan=False)
 
 
-def _text(value: Any) -> str:
-    """A value in text output: a missing value (NaN, an infinity, None) prints ``null``, as in JSON."""
+def metric_text(name: str, value: Any, rtol: float = 1e-8) -> str:
+    """A metric in text output, at its display precision for a run at ``rtol``
+    (:func:`hbrake.metrics.precision`); a missing value (NaN, an infinity, None) prints ``null``,
+    as in JSON."""
+    from hbrake.metrics import text
+
     value = _finite(value)
     if value is None:
         return "null"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    return str(value)
+    return text(name, value, rtol)
+
+
+def _shown(p) -> Any:
+    """A table column's formatter at precision ``p`` (``null`` for a missing value)."""
+    from hbrake.display import text
+
+    return lambda x: "null" if _finite(x) is None else text(x, p)
 
 
 def _overrides(scenario: str, pairs: list[str]) -> dict:
@@ -395,7 +404,8 @@ def _cmd_run(args) -> int:
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
         _print("# {}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, **settings))
-        _print("\n".join(f"{k:{width}s} {_text(v)}" for k, v in res.metrics.items()))
+        rtol = settings["rtol"]
+        _print("\n".join(f"{k:{width}s} {metric_text(k, v, rtol)}" for k, v in res.metrics.items()))
     return EXIT_OK
 
 
@@ -490,11 +500,12 @@ def _cmd_compare(args) -> int:
         def counts(t) -> str:
             return ", ".join(f"{n} {v}" for v, n in _verdict_counts(t).items())
 
+        from hbrake.display import DERIVED, EXACT
+
         shown = table.drop(columns="kind_reason")
-        left = {c: _left(shown[c]) for c in ("id", "verdict", "kind", "rule")}  # text columns
-        text = shown.to_string(
-            index=False, float_format=lambda x: f"{x:.4g}", na_rep="null", justify="left", formatters=left
-        )
+        formats = {c: _left(shown[c]) for c in ("id", "verdict", "kind", "rule")}  # text columns
+        formats |= {"thesis": _shown(EXACT), "ours": _shown(DERIVED), "ratio": _shown(DERIVED)}
+        text = shown.to_string(index=False, na_rep="null", justify="left", formatters=formats)
         text = "\n".join(line.rstrip() for line in text.splitlines())
         sub = substantive(table)
         _print(
@@ -535,8 +546,26 @@ def _cmd_envelope(args) -> int:
         }
         _print(_dumps(doc))
     else:
-        _print(summary.to_string(float_format=lambda x: f"{x:.6g}", na_rep="null"))
+        _print(_envelope_text(summary, key))
     return EXIT_OK
+
+
+def _envelope_text(summary, key: str) -> str:
+    """The envelope's summary as text: each metric at its display precision, the input's values
+    as given (they are inputs)."""
+    from hbrake.display import EXACT
+
+    rows = []
+    for metric, row in summary.iterrows():
+        rows.append(
+            {
+                c: (_shown(EXACT)(v) if c.endswith(f"at {key}") else metric_text(str(metric), v))
+                for c, v in row.items()
+            }
+        )
+    import pandas as pd
+
+    return pd.DataFrame(rows, index=summary.index).to_string()
 
 
 def _cmd_sweep(args) -> int:

@@ -25,6 +25,9 @@ from scipy.optimize import brentq
 from hbrake._validate import DATA_DIR, read_toml
 from hbrake.battery import BatteryModel, it_from_soc, thesis_cell, thesis_pack_aux, thesis_pack_main
 from hbrake.control import CurrentRegulatorGains, i_ds_command, regulator_voltages
+from hbrake.display import Number as N
+from hbrake.display import exact as exact_text
+from hbrake.display import frame
 from hbrake.machine import (
     K_s,
     exact_circuit,
@@ -169,8 +172,8 @@ class Section:
     """Lines the page prints."""
 
 
-def _gl(values: dict[str, Any], name: str, x: Any, sig: int = 6) -> None:
-    values[name] = float(x) if sig == 6 else (float(x), sig)
+def _gl(values: dict[str, Any], name: str, x: Any, sig: int | None = None) -> None:
+    values[name] = float(x) if sig is None else (float(x), sig)
 
 
 def show(section: Section, ns: dict[str, Any] | None = None) -> None:
@@ -364,7 +367,7 @@ def steady_state(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
                 }
             )
     circ = pd.DataFrame(rows)
-    _say(text, circ.to_string(index=False))
+    _say(text, frame(circ, ".4g").to_string(index=False))
     err_rated = circ[circ["slip"].str.startswith("rated")]
     _gl(values, "err_s_rated_50", err_rated["s"].iloc[0])
     _gl(values, "err_s_rated_3", err_rated["s"].iloc[1])
@@ -377,8 +380,8 @@ def steady_state(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         {
             "equation": "2.19–2.20",
             "kind": "approximation",
-            "consequence": f"magnetising branch neglected: torque overestimated by {err_rated['error (%)'].iloc[0]:.1f} % (50 hp) "
-            f"and {err_rated['error (%)'].iloc[1]:.1f} % (3 hp) at rated slip",
+            "consequence": f"magnetising branch neglected: torque overestimated by {N(err_rated['error (%)'].iloc[0]):.1f} % (50 hp) "
+            f"and {N(err_rated['error (%)'].iloc[1]):.1f} % (3 hp) at rated slip",
             "corrected in hbrake": "not needed",
             "where in hbrake": "simulations use the dq model; machine.exact_circuit is the steady-state oracle",
         }
@@ -778,8 +781,8 @@ def battery(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         V_251p,
         V_251d,
         f"singular at SOC = 90 % and a negative resistance above it: charging at 60 A (SOC 99.89 %, settled) gives "
-        f"{V_print:.1f} V, below the open-circuit {V_oc:.1f} V; the corrected form gives {V_corr:.1f} V; the printed form can "
-        f"never exceed {V_bound_printed:.1f} V with |i| ≤ 135 A, so the thesis's {v518:.0f} V (Fig. 4.4) rules it out",
+        f"{N(V_print):.1f} V, below the open-circuit {N(V_oc):.1f} V; the corrected form gives {N(V_corr):.1f} V; the printed form can "
+        f"never exceed {N(V_bound_printed):.1f} V with |i| ≤ 135 A, so the thesis's {N(v518):.0f} V (Fig. 4.4) rules it out",
         "yes",
         "battery.BatteryModel.voltage (charge branch)",
     )
@@ -797,8 +800,8 @@ def battery(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
     _gl(values, "err_hyb_dur", tv_val("hyb_braking_duration"))
     _say(
         text,
-        f"main pack, SOC 99.89 %, i = i* = -60 A: open circuit {V_oc:.2f} V, printed eq. 2.51 {V_print:.2f} V, "
-        f"corrected {V_corr:.2f} V; printed bound {V_bound_printed:.2f} V; thesis Fig. 4.4: {v518:.0f} V",
+        f"main pack, SOC 99.89 %, i = i* = -60 A: open circuit {N(V_oc):.2f} V, printed eq. 2.51 {N(V_print):.2f} V, "
+        f"corrected {N(V_corr):.2f} V; printed bound {N(V_bound_printed):.2f} V; thesis Fig. 4.4: {N(v518):.0f} V",
     )
     # eq. 2.53 and the package's charge counting
     L.checked(
@@ -875,13 +878,13 @@ def pack_scaling(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
             x = exact[name][k]
             assert math.isclose(float(x), getattr(pack, k), rel_tol=1e-12)  # hbrake computes A3.1-A3.5
             xd = Decimal(str(sp.N(x, 30)))
-            rounded = str(xd.quantize(Decimal(txt), rounding=ROUND_HALF_UP))
-            truncated = str(xd.quantize(Decimal(txt), rounding=ROUND_DOWN))
+            rounded = exact_text(xd.quantize(Decimal(txt), rounding=ROUND_HALF_UP))
+            truncated = exact_text(xd.quantize(Decimal(txt), rounding=ROUND_DOWN))
             rows.append(
                 {
                     "pack": name,
                     "parameter": k,
-                    "A3 exact": f"{float(x):.7g}",
+                    "A3 exact": f"{N(float(x)):.7g}",
                     "printed": txt,
                     "rounded to print": rounded,
                     "printed = rounded": txt == rounded,
@@ -905,8 +908,8 @@ def pack_scaling(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
             "precision",
             sp.Rational(txt),
             x,
-            f"aux-pack {k} printed truncated ({txt}; A3 gives {float(x):.7g}, rounded "
-            f"{pv.set_index(['pack', 'parameter']).loc[('aux', k), 'rounded to print']}); voltage effect ≤ {1e3 * dV.max():.2f} mV",
+            f"aux-pack {k} printed truncated ({txt}; A3 gives {N(float(x)):.7g}, rounded "
+            f"{pv.set_index(['pack', 'parameter']).loc[('aux', k), 'rounded to print']}); voltage effect ≤ {N(1e3 * dV.max()):.2f} mV",
             "yes",
             "battery.thesis_pack_aux (BatteryParameters.from_cell computes A3.1–A3.5 unrounded)",
         )
@@ -997,9 +1000,9 @@ def current_regulator(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         "sign",
         v_q_print,
         v_q_der,
-        f"(with 3.10) the current loop is not decoupled: at ω_e = ω_b and f_1 = {f1 / 1e3:.0f} kHz the poles move from a "
-        f"critically damped −{s1:.0f} (×4) to a pair with ζ = {zeta_p:.2f}, and the loop is unstable for f_1 < "
-        f"{f_crit / 1e3:.2f} kHz; the uncompensated q voltage ω_e (L_T + L_r) i_ds* = {V_res_q:.0f} V",
+        f"(with 3.10) the current loop is not decoupled: at ω_e = ω_b and f_1 = {N(f1 / 1e3):.0f} kHz the poles move from a "
+        f"critically damped −{N(s1):.0f} (×4) to a pair with ζ = {N(zeta_p):.2f}, and the loop is unstable for f_1 < "
+        f"{N(f_crit / 1e3):.2f} kHz; the uncompensated q voltage ω_e (L_T + L_r) i_ds* = {N(V_res_q):.0f} V",
         "yes",
         "control.regulator_voltages",
     )
@@ -1016,17 +1019,17 @@ def current_regulator(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         {
             "decoupling": ["printed 3.9–3.10"] * 4 + ["derived"] * 4,
             "pole (rad/s)": [
-                f"{z.real:.0f} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.0f}j"
+                f"{N(z.real):.0f} {'+' if z.imag >= 0 else '-'} {N(abs(z.imag)):.0f}j"
                 for z in sorted(ev_p, key=lambda z: (z.real, z.imag))
             ]
-            + [f"{-s1:.0f}"] * 4,
+            + [f"{N(-s1):.0f}"] * 4,
         }
     )
     _say(text, pd_ev.to_string(index=False))
     _say(
         text,
-        f"printed decoupling: unstable for f_1 < {f_crit:.0f} Hz at omega_e = omega_b; uncompensated q voltage {V_res_q:.1f} V "
-        f"(rated phase peak {p50.V_phase_peak:.1f} V)",
+        f"printed decoupling: unstable for f_1 < {N(f_crit):.0f} Hz at omega_e = omega_b; uncompensated q voltage {N(V_res_q):.1f} V "
+        f"(rated phase peak {N(p50.V_phase_peak):.1f} V)",
     )
     _gl(values, "err_loop_order", loop_matrix(f1, p50.omega_b, False).shape[0])
     _gl(values, "err_f1_kHz", f1 / 1e3)
@@ -1085,7 +1088,7 @@ def pole_placement(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         "symbol",
         char_p,
         char_der,
-        f"the analysed loop's coefficients are off by L_r/L_T = {L_ratio:.1f} (50 hp): the predicted poles are wrong",
+        f"the analysed loop's coefficients are off by L_r/L_T = {N(L_ratio):.1f} (50 hp): the predicted poles are wrong",
         "yes",
         "control.CurrentRegulatorGains.from_pole_placement(L_T, f_1) designs with L_T",
     )
@@ -1130,8 +1133,8 @@ def pole_placement(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
         "symbol",
         L_r * (s1_ + s2_),
         Kr_der,
-        f"K_r {L_ratio:.1f}× too large (and at odds with eq. 3.23, which has L_T): on the real plant the double pole −{s1:.0f} "
-        f"splits into {pl[0]:.0f} and {pl[1]:.0f} rad/s (ζ = {zeta_318:.2f})",
+        f"K_r {N(L_ratio):.1f}× too large (and at odds with eq. 3.23, which has L_T): on the real plant the double pole −{N(s1):.0f} "
+        f"splits into {N(pl[0]):.0f} and {N(pl[1]):.0f} rad/s (ζ = {N(zeta_318):.2f})",
         "yes",
         "control.CurrentRegulatorGains.from_pole_placement: K_r = 2 L_T s_1",
     )
@@ -1177,7 +1180,7 @@ def pole_placement(L: Ledger, ns: dict[str, Any]) -> Section:  # noqa: C901
     _gl(values, "err_pole_slow", -pl[1])
     _say(
         text,
-        f"L_r/L_T = {L_ratio:.2f}; printed 3.18 on the real plant: poles {pl[0]:.0f} and {pl[1]:.0f} rad/s, zeta = {zeta_318:.2f}",
+        f"L_r/L_T = {N(L_ratio):.2f}; printed 3.18 on the real plant: poles {N(pl[0]):.0f} and {N(pl[1]):.0f} rad/s, zeta = {N(zeta_318):.2f}",
     )
     names = {k: v for k, v in locals().items() if k not in ("L", "ns", "values", "text")}
     return Section(names, values, text)

@@ -14,6 +14,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
+from hbrake.display import Number as N
+
 P, Lm, Lr, Ls, Rr = sp.symbols("P L_m L_r L_s R_r", positive=True)
 iqs, ids, iqr, idr, lqr, Te, wr, we = sp.symbols(
     "i_qs i_ds i_qr i_dr lambda_qr T_e omega_r omega_e", real=True
@@ -124,11 +126,11 @@ def transient_inductance_table(machines: dict):
         rows.append(
             (
                 p.name,
-                f"{1e3 * p.L_T:.4f}",
-                f"{1e3 * p.L_T_approx:.4f}",
-                f"{100 * rel:+.2f}",
-                f"{1e3 * p.L_r:.3f}",
-                f"{p.L_r / p.L_T:.2f}",
+                f"{N(1e3 * p.L_T):.4f}",
+                f"{N(1e3 * p.L_T_approx):.4f}",
+                f"{N(100 * rel):+.2f}",
+                f"{N(1e3 * p.L_r):.3f}",
+                f"{N(p.L_r / p.L_T):.2f}",
             )
         )
     return rows, values

@@ -17,6 +17,8 @@ import pandas as pd
 import sympy as sp
 
 from hbrake._validate import DATA_DIR
+from hbrake.display import Number as N
+from hbrake.display import exact as exact_text
 
 N_s, N_p = sp.symbols("N_s N_p", positive=True)
 E1, R1, K1, A1, B1, Q1 = sp.symbols("E_01 R_1 K_1 A_1 B_1 Q_1", positive=True)
@@ -141,11 +143,11 @@ def pack_counts(cell, packs: dict) -> tuple[pd.DataFrame, dict]:
         rows.append(
             (
                 b.name,
-                f"{ns:.4f}",
-                f"{np_:.4f}",
+                f"{N(ns):.4f}",
+                f"{N(np_):.4f}",
                 f"{ns_i} s {np_i} p",
-                f"{ns_i * cell.V_nom:.1f}",
-                f"{np_i * cell.Q:.1f}",
+                f"{N(ns_i * cell.V_nom):.1f}",
+                f"{N(np_i * cell.Q):.1f}",
             )
         )
     table = pd.DataFrame(
@@ -198,9 +200,9 @@ def printed_rounding(packs: dict) -> tuple[pd.DataFrame, dict]:
                     "parameter": par,
                     "unit": unit,
                     "printed": text,
-                    "ours": f"{ours:.7g}",
-                    "ours rounded": str(rnd),
-                    "ours truncated": str(trunc),
+                    "ours": f"{N(ours):.7g}",
+                    "ours rounded": exact_text(rnd),
+                    "ours truncated": exact_text(trunc),
                     "printed = rounded": str(rnd) == text,
                     "printed = truncated": str(trunc) == text,
                 }
@@ -218,7 +220,7 @@ def printed_rounding(packs: dict) -> tuple[pd.DataFrame, dict]:
         "n_printed": n_rounded,
         "n_all": int(len(table)),
         "n_truncated": len(table) - n_rounded,
-        "aux_A_relerr": float(f"{abs(float(printed['aux']['A']) / aux.A - 1.0):.3g}"),
-        "aux_B_relerr": float(f"{abs(float(printed['aux']['B']) / aux.B - 1.0):.3g}"),
+        "aux_A_relerr": float(f"{N(abs(float(printed['aux']['A']) / aux.A - 1.0)):.3g}"),
+        "aux_B_relerr": float(f"{N(abs(float(printed['aux']['B']) / aux.B - 1.0)):.3g}"),
     }
     return table, values

@@ -1,23 +1,71 @@
 """Glue for the book's prose: every number in the text comes from the computation.
 
-``gl(name, x)`` stores a float rounded to a fixed number of significant digits, so that a
-re-executed notebook reproduces its stored output exactly (nbval compares it) and the
-``{glue:text}`` role of MyST-NB can format it (a plain ``float``, never ``np.float64``).
+``gl(name, x)`` stores ``x`` rounded by :func:`hbrake.display.value` at the precision the
+computation supports (:data:`hbrake.display.DERIVED` unless told), so that a re-executed
+notebook reproduces its stored output on any CPU (nbval compares it) and the ``{glue:text}``
+role of MyST-NB can format it (a plain ``float``, never ``np.float64``). A round-off quantity
+is glued as its bound's text (``< 1e-06``).
 """
 
 from __future__ import annotations
 
-
-def rounded(x: float, sig: int = 6) -> float:
-    """``x`` as a plain float rounded to ``sig`` significant digits."""
-    return float(f"{float(x):.{sig}g}")
+from hbrake.display import DERIVED, Precision, text, value
 
 
-def gl(name: str, x: float, sig: int = 6) -> None:
-    """Glue ``x`` (rounded to ``sig`` significant digits) as ``name``, without displaying it."""
+def precision(sig: int | Precision | None) -> Precision:
+    """The precision of a glue call: :data:`~hbrake.display.DERIVED`, ``sig`` significant
+    digits, or ``sig`` itself.
+
+    Parameters
+    ----------
+    sig : int, Precision or None
+
+    Returns
+    -------
+    Precision
+    """
+    if sig is None:
+        return DERIVED
+    return sig if isinstance(sig, Precision) else Precision(sig=sig)
+
+
+def rounded(x: float, sig: int | Precision | None = None, key: str = "") -> float:
+    """``x`` as a plain float at the precision of ``sig`` (see :func:`precision`).
+
+    Parameters
+    ----------
+    x : float
+    sig : int, Precision or None, optional
+    key : str, optional
+        What it is, for the display ledger.
+
+    Returns
+    -------
+    float
+    """
+    return value(x, precision(sig), key)
+
+
+def gl(name: str, x: float, sig: int | Precision | None = None) -> None:
+    """Glue ``x`` as ``name`` at the precision of ``sig``, without displaying it.
+
+    Parameters
+    ----------
+    name : str
+        Glue name.
+    x : float
+        The value.
+    sig : int, Precision or None, optional
+        Significant digits, a :class:`~hbrake.display.Precision` (a round-off one glues its
+        bound's text), or None: :data:`~hbrake.display.DERIVED`.
+    """
     from myst_nb import glue
 
-    glue(name, rounded(x, sig), display=False)
+    p = precision(sig)
+    if p.bound:
+        glue(name, text(x, p, name), display=False)
+    else:
+        glue(name, value(x, p, name), display=False)
 
 
 def key(name: str) -> str:

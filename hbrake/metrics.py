@@ -11,6 +11,7 @@ scenario); the free-acceleration metrics (§2.3.2) come from
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,9 +21,28 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from hbrake.display import EXACT, ROUND_OFF, Precision
+from hbrake.display import text as display_text
 from hbrake.vehicle import vehicle_speed
 
 BATTERY_SIGN = "battery current and power: + discharge, − charge"
+DISPLAY_MARGIN = 20.0
+"""Least ratio of a metric's rounding step to its measured cross-environment spread (tested on
+both engines, each at its default tolerance): a shown value then changes on another machine with
+a probability of at most 2 / 20 (it must lie within the spread of a rounding boundary); the
+reference path's metrics have ≥ 300 (``data/spread/``), and the book's shown numbers are
+checked one by one (``tests/integration/test_display.py``)."""
+REFERENCE_RTOL = 1e-8
+"""The tolerance the display precisions are chosen for (the reference path's default)."""
+LOOSE_SIG = 3
+"""Significant digits at most of a run at a looser tolerance (the compiled path's 1e-6 agrees
+with the reference within 0.1 %, three digits; its results move up to 8e-5 between machines)."""
+VOLTAGE = Precision(sig=6)
+"""Battery voltages: the rises while braking are a few volts on 460 V (spread ~1e-9 relative)."""
+SOC = Precision(sig=7)
+"""States of charge: the thesis's changes are hundredths of a point on ~99.9 % (spread ~3e-11)."""
+MISMATCH = Precision(sig=4, bound=1.0)
+"""Energy created by a coupling (J): round-off under power coupling (below 1 J), kJ under the thesis's."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +131,10 @@ class Metric:
     (``null`` in JSON) and :attr:`absent` says why."""
     absent: str = ""
     """Why the metric is missing where it does not apply."""
+    display: Precision = Precision(sig=4)
+    """The precision it is shown at (:mod:`hbrake.display`): its rounding step lies at least
+    :data:`DISPLAY_MARGIN` times above the spread measured across floating-point environments
+    (``data/spread/``; tested)."""
 
 
 def _soc(v: RunView, y) -> float:
@@ -233,40 +257,60 @@ REGISTRY: tuple[Metric, ...] = (
         "V",
         "lowest battery voltage of the run",
         fn=lambda v: v.extreme("v_batt_V", "min", v.frame),
+        display=VOLTAGE,
     ),
     Metric(
         "v_batt_max_v",
         "V",
         "highest battery voltage of the run",
         fn=lambda v: v.extreme("v_batt_V", "max", v.frame),
+        display=VOLTAGE,
     ),
     Metric(
         "v_batt_min_braking_v",
         "V",
         "lowest battery voltage while braking",
         fn=lambda v: v.extreme("v_batt_V", "min", v.braking),
+        display=VOLTAGE,
     ),
     Metric(
         "v_batt_max_braking_v",
         "V",
         "highest battery voltage while braking",
         fn=lambda v: v.extreme("v_batt_V", "max", v.braking),
+        display=VOLTAGE,
     ),
     Metric(
         "v_batt_before_brake_v",
         "V",
         "battery voltage just before the brake",
         fn=lambda v: float(v.before.v_batt_V.iloc[-1]),
+        display=VOLTAGE,
     ),
     Metric(
         "v_batt_end_v",
         "V",
         "battery voltage at the end of the output window",
         fn=lambda v: float(v.frame.v_batt_V.iloc[-1]),
+        display=VOLTAGE,
     ),
-    Metric("soc_initial_pct", "%", "state of charge at t = 0", fn=lambda v: float(v.frame.soc_pct.iloc[0])),
-    Metric("soc_start_pct", "%", "state of charge at the brake", fn=lambda v: _soc(v, v.y_brake)),
-    Metric("soc_end_pct", "%", "state of charge at the end", fn=lambda v: float(v.frame.soc_pct.iloc[-1])),
+    Metric(
+        "soc_initial_pct",
+        "%",
+        "state of charge at t = 0",
+        fn=lambda v: float(v.frame.soc_pct.iloc[0]),
+        display=SOC,
+    ),
+    Metric(
+        "soc_start_pct", "%", "state of charge at the brake", fn=lambda v: _soc(v, v.y_brake), display=SOC
+    ),
+    Metric(
+        "soc_end_pct",
+        "%",
+        "state of charge at the end",
+        fn=lambda v: float(v.frame.soc_pct.iloc[-1]),
+        display=SOC,
+    ),
     Metric(
         "soc_change_pct",
         "%",
@@ -334,6 +378,7 @@ REGISTRY: tuple[Metric, ...] = (
         "battery terminal energy − machine input energy over the run (0 for power coupling)",
         fn=lambda v: v.ledger["coupling_mismatch_j"],
         kind="numerics",
+        display=MISMATCH,
     ),
     Metric(
         "energy_coupling_mismatch_braking_j",
@@ -341,6 +386,7 @@ REGISTRY: tuple[Metric, ...] = (
         "the same while braking",
         fn=lambda v: v.ledger_braking["coupling_mismatch_j"],
         kind="numerics",
+        display=MISMATCH,
     ),
     Metric(
         "ledger_residual",
@@ -348,6 +394,7 @@ REGISTRY: tuple[Metric, ...] = (
         "relative energy-balance residual of the run",
         fn=lambda v: v.ledger["residual"],
         kind="numerics",
+        display=ROUND_OFF,
     ),
     Metric(
         "rhs_evaluations",
@@ -355,6 +402,7 @@ REGISTRY: tuple[Metric, ...] = (
         "solver work: right-hand-side evaluations (scipy) or accepted steps (diffrax)",
         fn=lambda v: v.evaluations,
         kind="numerics",
+        display=EXACT,
     ),
     Metric(
         "t_rated_speed_s",
@@ -400,6 +448,97 @@ def compute(view: RunView) -> dict[str, float | int]:
     return out
 
 
+def precision_text(p: Precision) -> str:
+    """A precision in words (the metrics page).
+
+    Parameters
+    ----------
+    p : Precision
+
+    Returns
+    -------
+    str
+    """
+    if p == EXACT:
+        return "exact"
+    words = [f"{p.sig} significant digits"] if p.sig else []
+    if p.resolution:
+        words.append(f"to {p.resolution:g}")
+    if p.bound:
+        words.append(f"'< {p.bound:g}' below {p.bound:g}")
+    return ", ".join(words)
+
+
+def precision(name: str, rtol: float = REFERENCE_RTOL) -> Precision:
+    """The display precision of the metric ``name`` in a run at tolerance ``rtol``: the registry's,
+    with at most :data:`LOOSE_SIG` digits when ``rtol`` is looser than the reference's.
+
+    Parameters
+    ----------
+    name : str
+        A metric of :data:`REGISTRY`.
+    rtol : float, optional
+
+    Returns
+    -------
+    Precision
+    """
+    p = BY_NAME[name].display
+    if rtol > REFERENCE_RTOL and p.sig > LOOSE_SIG:
+        return dataclasses.replace(p, sig=LOOSE_SIG)
+    return p
+
+
+def text(name: str, x: float, rtol: float = REFERENCE_RTOL) -> str:
+    """The metric ``name``'s value ``x`` as text at its display precision (:func:`precision`).
+
+    Parameters
+    ----------
+    name : str
+        A metric of :data:`REGISTRY`.
+    x : float
+    rtol : float, optional
+        The run's tolerance.
+
+    Returns
+    -------
+    str
+    """
+    return display_text(x, precision(name, rtol), name)
+
+
+def precision_table(spread_dir) -> pd.DataFrame:
+    """Each metric's display precision beside its measured cross-environment spread (the book's
+    metrics page).
+
+    Parameters
+    ----------
+    spread_dir : path-like
+        The folder of ``metrics_<engine>.csv`` (``data/spread/``, made by ``benchmarks/spread.py``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by metric: ``shown at``, and per engine the largest relative spread over the
+        invariant suite's variants and the variant where it was largest (as text).
+    """
+    from pathlib import Path
+
+    out = pd.DataFrame(
+        {"shown at": {m.name: precision_text(m.display) for m in REGISTRY if m.fn is not None}}
+    )
+    for engine in ("scipy", "diffrax"):
+        path = Path(spread_dir) / f"metrics_{engine}.csv"
+        if path.is_file():
+            t = pd.read_csv(path, index_col="metric", keep_default_na=False)
+            rel = pd.to_numeric(t.spread_rel)
+            out[f"spread, {engine} (relative)"] = rel.map(
+                lambda x: display_text(x, Precision(sig=2), "spread")
+            )
+            out[f"largest in ({engine})"] = t.worst
+    return out.fillna("")
+
+
 def table() -> pd.DataFrame:
     """The registry as a table (for the book)."""
     return pd.DataFrame(
@@ -412,6 +551,7 @@ def table() -> pd.DataFrame:
                 "group": m.group,
                 "kind": m.kind,
                 "missing when": m.absent,
+                "shown at": precision_text(m.display),
             }
             for m in REGISTRY
         ]

@@ -19,6 +19,8 @@ import pandas as pd
 
 from hbrake import scenarios
 from hbrake.battery import BatteryModel, it_from_soc, thesis_pack_aux, thesis_pack_main
+from hbrake.display import Number as N
+from hbrake.display import Precision, text
 from hbrake.machine import thesis_table_iii
 from hbrake.thesis import (
     KINDS,
@@ -220,12 +222,7 @@ def sig(x: Any, n: int = SIG) -> str:
     """
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "—"
-    x = float(x)
-    if x == 0.0:
-        return "0"
-    if 1e-3 <= abs(x) < 1e6:
-        return np.format_float_positional(x, precision=n, unique=False, fractional=False, trim="-")
-    return f"{x:.{n - 1}e}"
+    return text(float(x), Precision(sig=n))
 
 
 def comparison_table(c: pd.DataFrame) -> pd.DataFrame:
@@ -590,29 +587,29 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         "plug_t_v_restore": ("assumption", "as plug_t_stop (same instant)"),
         "plug_v_batt_before": (
             "thesis inconsistency",
-            f"its pack model (eq. 2.52, App. 3) sits above {aux.V_nom:.0f} V near full charge",
+            f"its pack model (eq. 2.52, App. 3) sits above {N(aux.V_nom):.0f} V near full charge",
         ),
         "plug_v_batt_after": (
             "thesis inconsistency",
-            f"as plug_v_batt_before: {aux.V_nom:.0f} V is the nominal, not the open-circuit voltage",
+            f"as plug_v_batt_before: {N(aux.V_nom):.0f} V is the nominal, not the open-circuit voltage",
         ),
         "plug_v_batt_drop": (
             "thesis inconsistency",
-            f"its {th('plug_i_peak'):.0f} A peak through the Appendix-3 pack's R = {aux.R:.3f} ohm "
+            f"its {th('plug_i_peak'):.0f} A peak through the Appendix-3 pack's R = {N(aux.R):.3f} ohm "
             f"drops {aux.R * th('plug_i_peak'):.0f} V on R alone; with i = i_qs ours drops "
-            f"{T['plug']['v_batt_before_brake_v'] - T['plug']['v_batt_min_braking_v']:.0f} V "
-            f"at {T['plug']['i_batt_peak_discharge_a']:.0f} A",
+            f"{N(T['plug']['v_batt_before_brake_v'] - T['plug']['v_batt_min_braking_v']):.0f} V "
+            f"at {N(T['plug']['i_batt_peak_discharge_a']):.0f} A",
         ),
         "plug_i_peak": ("coupling", "also plug.voltage_ratio"),
         "plug_i_rated_ratio": (
             "thesis inconsistency",
             f"{th('plug_i_peak'):.0f} A / {th('plug_i_rated_ratio'):.0f} = "
-            f"{th('plug_i_peak') / th('plug_i_rated_ratio'):.1f} A, but I_b = {p3.I_b:.1f} A (Table III)",
+            f"{th('plug_i_peak') / th('plug_i_rated_ratio'):.1f} A, but I_b = {N(p3.I_b):.1f} A (Table III)",
         ),
         "plug_soc_change": ("coupling", "i = i_qs reproduces it"),
         "regen_torque_peak": (
             "assumption",
-            f"foc.decel_cmd: a hard command saturates at T_m = {T_max:.0f} N m (Table I)",
+            f"foc.decel_cmd: a hard command saturates at T_m = {N(T_max):.0f} N m (Table I)",
         ),
         "regen_torque_peak_4_3": ("assumption", "as regen_torque_peak"),
         "regen_soc_change": ("coupling", "sign; also foc.decel_cmd (copper losses near the torque limit)"),
@@ -636,7 +633,7 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         "hyb_i_peak": ("unknown", f"neither coupling gives {th('hyb_i_peak'):.0f} A"),
         "hyb_p_peak": (
             "coupling",
-            f"thesis coupling gives {T['hybrid']['p_batt_peak_charge_w'] / 1e3:.0f} kW",
+            f"thesis coupling gives {N(T['hybrid']['p_batt_peak_charge_w'] / 1e3):.0f} kW",
         ),
         "hyb_soc_change": ("coupling", "sign; the magnitude is not reproduced by either coupling"),
     }

@@ -43,6 +43,7 @@ import pandas as pd
 from hbrake import assumptions, scenarios, thesis
 from hbrake._sweep_design import Factor, factors, sample_table
 from hbrake._validate import exit_with
+from hbrake.display import Number as N
 
 SCENARIO_ORDER = ("plug", "regen", "hybrid")
 SWEEPS_DIR = Path(__file__).resolve().parent.parent / "data" / "sweeps"
@@ -395,7 +396,7 @@ def space_table() -> pd.DataFrame:
 
 
 def _ci(s: float, lo: float, hi: float) -> str:
-    return "–" if not math.isfinite(s) else f"{100 * s:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+    return "–" if not math.isfinite(s) else f"{N(100 * s):.0f} % [{N(100 * lo):.0f}, {N(100 * hi):.0f}]"
 
 
 def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
@@ -408,7 +409,7 @@ def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
                 _ci(s, lo, hi)
                 for s, lo, hi in zip(shares.full_share, shares.full_low, shares.full_high, strict=True)
             ],
-            "partial": [f"{100 * p:.0f} %" for p in shares["partial_share"]],
+            "partial": [f"{N(100 * p):.0f} %" for p in shares["partial_share"]],
             "samples": shares["full_n"].astype(int),
         }
     )
@@ -419,10 +420,10 @@ def contrary_display(shares: pd.DataFrame) -> pd.DataFrame:
     """The share of ``full`` at each contrary choice (columns ``full at KEY=LEVEL``), in %."""
     cols = [c for c in shares.columns if c.startswith("full at ")]
     out = shares[["claim"]].copy()
-    out["plausible space"] = [f"{100 * s:.0f} %" for s in shares["full_share"]]
+    out["plausible space"] = [f"{N(100 * s):.0f} %" for s in shares["full_share"]]
     for c in cols:
         out[c.removeprefix("full at ")] = [
-            ("–" if not math.isfinite(s) else f"{100 * s:.0f} %") for s in shares[c]
+            ("–" if not math.isfinite(s) else f"{N(100 * s):.0f} %") for s in shares[c]
         ]
     return out
 
@@ -435,7 +436,7 @@ def values_display(shares: pd.DataFrame) -> pd.DataFrame:
             "quantity": shares["quantity"],
             "thesis": [f"{t:g} {u}" for t, u in zip(shares.thesis, shares.unit, strict=True)],
             "ours over the space": [
-                f"{lo:.4g} … {hi:.4g}" for lo, hi in zip(shares.ours_low, shares.ours_high, strict=True)
+                f"{N(lo):.4g} … {N(hi):.4g}" for lo, hi in zip(shares.ours_low, shares.ours_high, strict=True)
             ],
             "at the defaults": shares["at defaults"],
             "reproduced (95 % CI)": [
@@ -607,7 +608,7 @@ def main(argv: list[str] | None = None) -> int:
         for p in (out, sweep.manifest_path(out)):
             p.unlink(missing_ok=True)
         sweep.run(s, "morris", MORRIS_R[s], a.seed, out=out, workers=a.workers, rtol=rtol, space="plausible")
-        print(f"morris {s}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+        print(f"morris {s}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     for s in SCENARIO_ORDER:
         mt = sweep.morris(sweep.load(a.out / f"morris_{s}.parquet"))
         keep = influential(mt, [m for m in HEADLINE if m in set(mt["metric"])])[:5]
@@ -625,7 +626,7 @@ def main(argv: list[str] | None = None) -> int:
             rtol=rtol,
             space="plausible",
         )
-        print(f"sobol {s} on {keep}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+        print(f"sobol {s} on {keep}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     started = sweep._now()
     frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, rtol=rtol)
     spec = {
@@ -637,7 +638,7 @@ def main(argv: list[str] | None = None) -> int:
         "rtol": rtol,
     }
     write_claims(frame, a.out, spec, started)
-    print(f"claims: {len(frame)} samples, {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    print(f"claims: {len(frame)} samples, {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     return 0
 
 

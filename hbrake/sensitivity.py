@@ -32,6 +32,8 @@ from hbrake import scenarios, thesis
 from hbrake.battery import BatteryDomainError, thesis_pack_aux, thesis_pack_main
 from hbrake.components import K_ALIGN
 from hbrake.control import regenerative_torque_limit
+from hbrake.display import DERIVED, Precision
+from hbrake.display import Number as N
 from hbrake.drive import SimulationError
 from hbrake.machine import thesis_table_ii
 from hbrake.vehicle import V_EPS, thesis_table_i, vehicle_speed
@@ -409,8 +411,8 @@ def failed(tidy: pd.DataFrame) -> pd.DataFrame:
 def _fmt(v: float, d: float) -> str:
     if not math.isfinite(v):
         return "failed"
-    rel = f" ({round(100.0 * (v - d) / abs(d), 1) + 0.0:+.1f} %)" if d != 0 else ""
-    return f"{v:.4g}{rel}"
+    rel = f" ({N(round(100.0 * (v - d) / abs(d), 1) + 0.0):+.1f} %)" if d != 0 else ""
+    return f"{N(v):.4g}{rel}"
 
 
 def scenario_table(tidy: pd.DataFrame, scenario: str) -> pd.DataFrame:
@@ -431,7 +433,7 @@ def scenario_table(tidy: pd.DataFrame, scenario: str) -> pd.DataFrame:
     sub = tidy[tidy.scenario == scenario]
     metrics = METRICS[scenario]
     dflt = sub.groupby("metric").default.first()
-    index, body = [("(default)", "", "")], [[f"{dflt[m]:.4g}" for m in metrics]]
+    index, body = [("(default)", "", "")], [[f"{N(dflt[m]):.4g}" for m in metrics]]
     for (name, setting, x), g in sub.groupby(["assumption", "setting", "input"], sort=False):
         g = g.set_index("metric")
         index.append((label(name), setting, x))
@@ -522,8 +524,8 @@ def large_table(top: pd.DataFrame) -> pd.DataFrame:
     show["assumption"] = show["assumption"].map(label)
     show = show.rename(columns={"assumption": "entry"})
     for c in ("default", "low_value", "high_value", "span"):
-        show[c] = show[c].map(lambda v: f"{v:.4g}")
-    show["relative_span"] = show["relative_span"].map(lambda v: f"{100.0 * v:.1f} %")
+        show[c] = show[c].map(lambda v: f"{N(v):.4g}")
+    show["relative_span"] = show["relative_span"].map(lambda v: f"{N(100.0 * v):.1f} %")
     return show.set_index(["scenario", "metric", "rank"])
 
 
@@ -550,6 +552,26 @@ def study_values(tidy: pd.DataFrame) -> dict[str, float]:
         out[name] = r.value
         out[f"{name}_rel"] = 100.0 * r.relative_change if math.isfinite(r.relative_change) else 0.0
     return out
+
+
+CHANGE = Precision(sig=4, resolution=0.01)
+"""Relative changes in percent (``_rel``): to 0.01 %; an input that does not move a metric moves it
+by round-off (~1e-5 %), which is shown as 0."""
+
+
+def precision_of(name: str) -> Precision:
+    """The display precision of a :func:`study_values` value: :data:`CHANGE` for a relative change,
+    else :data:`hbrake.display.DERIVED`.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    Precision
+    """
+    return CHANGE if name.endswith("_rel") else DERIVED
 
 
 def value(runs: Runs, scenario: str, metric: str, name: str, tag: str) -> float:
@@ -888,7 +910,7 @@ def scan_table(scan: pd.DataFrame) -> pd.DataFrame:
         },
         names=[GUARD, "foc.decel_cmd (rad/s²)"],
     )
-    return table.map(lambda v: f"{round(v, 4) + 0.0:.4f}")
+    return table.map(lambda v: f"{N(round(v, 4) + 0.0):.4f}")
 
 
 def torque_limited_deceleration(result: scenarios.Result) -> tuple[float, float, float]:
@@ -973,7 +995,7 @@ def decel_values(runs: Runs, scan: pd.DataFrame, decels: Sequence[float] = DECEL
         out[f"dec_a_zero_energy_{tag}"] = zero_crossing(decels, w["energy_to_battery_kJ"]["regen"])
     on = scan[scan.guard == ON]
     for a in (decels[0], 150.0):
-        t = f"{a:.0f}"
+        t = f"{N(a):.0f}"
         for s in FOC:
             row = on[(on.decel_cmd == a) & (on.scenario == s)].iloc[0]
             out[f"dec_{s}_{t}_dur"] = row.braking_duration_s

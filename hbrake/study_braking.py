@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 
 from hbrake.book_values import braking_window
+from hbrake.display import EXACT
+from hbrake.display import Number as N
 
 T_SWING = 0.15
 """s: the end of the first swing of the plug-braking transient."""
@@ -41,7 +43,9 @@ def thesis_glue(tv: pd.DataFrame, scenarios) -> dict:
     scenarios : sequence of str
         Values of its ``scenario`` column.
     """
-    return {f"tv_{rid}": tv.loc[rid, "value"] for rid in tv.index[tv.scenario.isin(scenarios)]}
+    return {
+        f"tv_{rid}": (float(tv.loc[rid, "value"]), EXACT) for rid in tv.index[tv.scenario.isin(scenarios)]
+    }
 
 
 def verdict_table(scenario: str, runs: dict) -> pd.DataFrame:
@@ -68,7 +72,7 @@ def verdict_table(scenario: str, runs: dict) -> pd.DataFrame:
             out = pd.DataFrame(
                 {"quantity": c.quantity, "thesis": c.thesis.map(lambda v: f"{v:g}"), "unit": c.unit}
             )
-        out[f"ours: {label}"] = c.ours.map(lambda v: f"{v:.4g}")
+        out[f"ours: {label}"] = c.ours.map(lambda v: f"{N(v):.4g}")
         out[f"verdict: {label}"] = c.verdict
     return out
 

@@ -25,6 +25,7 @@ from hbrake.assumptions import register, thesis_inputs
 from hbrake.battery import BatteryModel, it_from_soc, thesis_pack_aux, thesis_pack_main
 from hbrake.book_values import braking_window
 from hbrake.control import regenerative_torque_limit
+from hbrake.display import EXACT, formatted
 from hbrake.machine import thesis_table_ii, thesis_table_iii
 from hbrake.scenarios import Result, resolve, run
 from hbrake.study_braking import thesis_glue
@@ -291,7 +292,7 @@ def comparison_text(runs: Runs) -> str:
     lines = [f"{'':<30}{'R (regen only)':>15}{'H (hybrid)':>11}{'R, no bound':>14}{'H, no bound':>14}"]
     for label, key, fmt in _COMPARISON_ROWS:
         s = 1e-3 if key.endswith("_w") else 1.0
-        lines.append(f"{label:<30}" + "".join(f"{runs.m[k][key] * s:>{w}{fmt}}" for k, w in widths))
+        lines.append(f"{label:<30}" + "".join(formatted(runs.m[k][key] * s, f">{w}{fmt}") for k, w in widths))
     return "\n".join(lines)
 
 
@@ -309,7 +310,7 @@ def chapter_thesis_glue(tvi: pd.DataFrame) -> dict:
     """
     return {
         **thesis_glue(tvi, ("regen", "hybrid")),
-        "tv_hyb_p_peak_kw": tvi.loc["hyb_p_peak", "value"] / 1e3,
+        "tv_hyb_p_peak_kw": (tvi.loc["hyb_p_peak", "value"] / 1e3, EXACT),
     }
 
 
@@ -735,7 +736,7 @@ def headline_table(variants: dict[str, Result], runs: Runs) -> pd.DataFrame:
     rows = {**variants, "R: regen_bound = none": runs.res["R0"], "H: regen_bound = none": runs.res["H0"]}
     table = pd.DataFrame(
         {
-            name: {lab: f"{round(r.metrics[k] * s, d) + 0.0:.{d}f}" for k, lab, s, d in _TABLE_COLUMNS}
+            name: {lab: formatted(r.metrics[k] * s, f".{d}f") for k, lab, s, d in _TABLE_COLUMNS}
             for name, r in rows.items()
         }
     ).T

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
 
-from hbrake.glue import rounded
+from hbrake.display import Number as N
 
 
 def table_i(veh) -> pd.DataFrame:
@@ -113,7 +113,7 @@ def machine_table(*machines) -> pd.DataFrame:
         "ω_b = 2π f_b (rad/s)": lambda p: p.omega_b,
         "J (kg·m², assumption)": lambda p: p.J,
     }
-    return pd.DataFrame({p.name: {k: f"{f(p):.5g}" for k, f in rows.items()} for p in machines})
+    return pd.DataFrame({p.name: {k: f"{N(f(p)):.5g}" for k, f in rows.items()} for p in machines})
 
 
 # --- torque-slip (Fig. 2.10) -----------------------------------------------------------------
@@ -210,9 +210,9 @@ def torque_slip_values(machines: dict) -> tuple[dict, dict, list[str]]:
             }
         )
         lines.append(
-            f"{p.name}: breakdown (exact) {T_bd:.2f} N m at s = {s_bd:.4f}; eq. 2.20 "
-            f"{T_bd2:.2f} N m at s = {s_bd2:.4f}; generating peak {T_g:.2f} N m at "
-            f"s = {s_g:.4f}"
+            f"{p.name}: breakdown (exact) {N(T_bd):.2f} N m at s = {N(s_bd):.4f}; eq. 2.20 "
+            f"{N(T_bd2):.2f} N m at s = {N(s_bd2):.4f}; generating peak {N(T_g):.2f} N m at "
+            f"s = {N(s_g):.4f}"
         )
     return values, curves, lines
 
@@ -316,24 +316,25 @@ def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAccelerati
         t99 = free_acceleration_metrics(t_end=1.0, v_qs=v)["t_rated_speed_s"]
         values.update(
             {
-                f"fa_{key}_t95": rounded(t95, 4),
-                f"fa_{key}_t99": rounded(t99, 4),
+                f"fa_{key}_t95": (float(t95), 4),
+                f"fa_{key}_t99": (float(t99), 4),
                 f"fa_{key}_w_end": (float(sol.y[4, -1]), 7),
-                f"fa_{key}_T_peak": rounded(T_e.max(), 4),
-                f"fa_{key}_T_peak_pu": rounded(T_e.max() / p.T_b, 4),
-                f"fa_{key}_i_peak": rounded(np.max(np.hypot(i[0], i[1])), 4),
+                f"fa_{key}_T_peak": (float(T_e.max()), 4),
+                f"fa_{key}_T_peak_pu": (float(T_e.max() / p.T_b), 4),
+                f"fa_{key}_i_peak": (float(np.max(np.hypot(i[0], i[1]))), 4),
             }
         )
         lines.append(
-            f"v_qs = {v:6.1f} V: {100 * CRIT[0]:.0f} % of {p.omega_b:.0f} rad/s at "
-            f"t = {t95:.4f} s, {100 * CRIT[1]:.0f} % at {t99:.4f} s; peak torque "
-            f"{T_e.max():.1f} N m; omega_r({t_end} s) = {sol.y[4, -1]:.3f} rad/s"
+            f"v_qs = {N(v):6.1f} V: {N(100 * CRIT[0]):.0f} % of {N(p.omega_b):.0f} rad/s at "
+            f"t = {N(t95):.4f} s, {N(100 * CRIT[1]):.0f} % at {N(t99):.4f} s; peak torque "
+            f"{N(T_e.max()):.1f} N m; omega_r({t_end} s) = {N(sol.y[4, -1]):.3f} rad/s"
         )
     for key, v in cases.items():
         J_need = inertia_for(p, T_THESIS, v)
-        values[f"fa_{key}_J_need"] = rounded(J_need, 3)
+        values[f"fa_{key}_J_need"] = (float(J_need), 3)
         lines.append(
-            f"v_qs = {v:6.1f} V: J = {J_need:.3f} kg m^2 reaches {100 * CRIT[1]:.0f} % at t = {T_THESIS} s"
+            f"v_qs = {N(v):6.1f} V: J = {N(J_need):.3f} kg m^2 reaches "
+            f"{N(100 * CRIT[1]):.0f} % at t = {T_THESIS} s"
         )
     return FreeAcceleration(t_grid, cases, runs, values, lines)
 
@@ -341,7 +342,7 @@ def free_acceleration(p, tv: pd.DataFrame, t_end: float = 0.8) -> FreeAccelerati
 # --- battery (§2.4) --------------------------------------------------------------------------
 def polarisation_values(pack, soc: float) -> dict:
     """The charge polarisation resistance of a pack at ``soc`` (0–1), printed eq. 2.51 and
-    corrected (Ω, 5 significant digits), and the hbrake pack's voltage at rest and under a
+    corrected (Ω; glue them at 5 significant digits), and the hbrake pack's voltage at rest and under a
     50 A charge there (V).
 
     Returns
@@ -355,8 +356,8 @@ def polarisation_values(pack, soc: float) -> dict:
     bm = BatteryModel(pack)
     return {
         "soc_regen": 100.0 * soc,
-        "pol_printed": rounded(pack.K * pack.Q / (it_r - 0.1 * pack.Q), 5),
-        "pol_corrected": rounded(pack.K * pack.Q / (it_r + 0.1 * pack.Q), 5),
+        "pol_printed": float(pack.K * pack.Q / (it_r - 0.1 * pack.Q)),
+        "pol_corrected": float(pack.K * pack.Q / (it_r + 0.1 * pack.Q)),
         "V_rest": bm.voltage(0.0, 0.0, it_r),
         "V_chg": bm.voltage(-50.0, -50.0, it_r),
     }
@@ -382,11 +383,11 @@ def discharge_values(cell, rates=RATES) -> dict:
     for c in rates:
         d = discharge_curve(cell, c * cell.Q, n=400)
         key = f"{c:g}".replace(".", "p")
-        values[f"cell_V0_{key}"] = rounded(d["voltage_V"].iloc[0], 5)
-        values[f"cell_it_end_{key}"] = rounded(d["capacity_Ah"].iloc[-1], 5)
-        values[f"cell_V_end_{key}"] = rounded(d["voltage_V"].iloc[-1], 5)
+        values[f"cell_V0_{key}"] = (float(d["voltage_V"].iloc[0]), 5)
+        values[f"cell_it_end_{key}"] = (float(d["capacity_Ah"].iloc[-1]), 5)
+        values[f"cell_V_end_{key}"] = (float(d["voltage_V"].iloc[-1]), 5)
         v_half = float(np.interp(0.5 * cell.Q, d["capacity_Ah"], d["voltage_V"]))
-        values[f"cell_V_half_{key}"] = rounded(v_half, 5)
+        values[f"cell_V_half_{key}"] = (float(v_half), 5)
     return values
 
 
@@ -407,4 +408,4 @@ def pack_table(*batteries) -> pd.DataFrame:
             "response time (s)": b.tau,
         }
 
-    return pd.DataFrame({b.name: {k: f"{v:.6g}" for k, v in row(b).items()} for b in batteries})
+    return pd.DataFrame({b.name: {k: f"{N(v):.6g}" for k, v in row(b).items()} for b in batteries})

@@ -52,6 +52,7 @@ import pandas as pd
 
 from hbrake import metrics as metric_registry
 from hbrake._validate import DATA_DIR, ParameterError, check_range
+from hbrake.display import Number as N
 
 THESIS_VALUES_CSV = DATA_DIR / "thesis_values.csv"
 
@@ -354,6 +355,27 @@ def _verdict(reading: str, thesis: float, ours: float, tol: float, unit: str) ->
     return ratio, "not reproduced"
 
 
+def verdict_is_decided(reading: str, thesis: float, ours: float, tol: float, unit: str, rel: float) -> bool:
+    """Whether a row's verdict stays the same when ``ours`` moves by ``rel`` relative either way
+    (its deciding margin exceeds ``rel``: a stored verdict that may be compared exactly).
+
+    Parameters
+    ----------
+    reading, thesis, tol, unit
+        The row's reading, thesis value, tolerance and unit (``data/thesis_values.csv``).
+    ours : float
+        Our value.
+    rel : float
+        The relative agreement to expect (:func:`hbrake.display.agreement`).
+
+    Returns
+    -------
+    bool
+    """
+    verdicts = {_verdict(reading, thesis, ours * f, tol, unit)[1] for f in (1.0 - rel, 1.0, 1.0 + rel)}
+    return len(verdicts) == 1
+
+
 def rule(reading: str, thesis: float, tol: float, unit: str, metric: str) -> str:
     """The verdict rule of one row, as :func:`compare` applies it, in words.
 
@@ -382,7 +404,7 @@ def rule(reading: str, thesis: float, tol: float, unit: str, metric: str) -> str
     elif reading == "lower_bound":
         text = f"ours > thesis, {q}"
     else:
-        text = f"|ours/thesis - 1| <= {100 * tol:.3g} %, {q}"
+        text = f"|ours/thesis - 1| <= {N(100 * tol):.3g} %, {q}"
     return f"change {metric}: {text}" if reading == "change" else text
 
 
@@ -544,22 +566,22 @@ def claims(results: dict) -> pd.DataFrame:
     add(
         "Plug braking stops faster than regenerative braking",
         "§3.4",
-        f"braking {p['braking_duration_s']:.3f} s (plug) vs {r['braking_duration_s']:.3f} s (regen)",
+        f"braking {N(p['braking_duration_s']):.3f} s (plug) vs {N(r['braking_duration_s']):.3f} s (regen)",
         "full if the plug braking duration is the shorter",
         [("shorter", p["braking_duration_s"] < r["braking_duration_s"])],
     )
     add(
         "Plugging draws energy from the battery (none is regenerated)",
         "§3.2.2",
-        f"net {E_p / 1e3:.2f} kJ to the battery while plugging",
+        f"net {N(E_p / 1e3):.2f} kJ to the battery while plugging",
         f"{ENERGY_RULE}: full if it is negative",
         [("draws net energy", E_p < 0.0)],
     )
     add(
         "Regenerative braking runs at negative slip",
         "§3.3.3 (Fig. 3.14)",
-        f"slip < 0 in {100 * neg:.1f} % of the braking samples with T_e < 0 and the field turning; "
-        f"left out: {100 * left_out:.1f} % of the stop (field at rest, slip undefined)",
+        f"slip < 0 in {N(100 * neg):.1f} % of the braking samples with T_e < 0 and the field turning; "
+        f"left out: {N(100 * left_out):.1f} % of the stop (field at rest, slip undefined)",
         "full if slip < 0 in every counted sample, partial if in more than half; the share of "
         "the stop left out is stated",
         [("negative slip", neg == 1.0)],
@@ -568,36 +590,37 @@ def claims(results: dict) -> pd.DataFrame:
     add(
         "Regenerative braking returns energy (SOC rises)",
         "§3.3.3 (Fig. 3.19)",
-        f"net {E_r / 1e3:.2f} kJ to the battery, SOC change {dsoc['regen']:+.4f} points",
+        f"net {N(E_r / 1e3):.2f} kJ to the battery, SOC change {N(dsoc['regen']):+.4f} points",
         f"{ENERGY_RULE}: full if it is positive",
         [("returns net energy", E_r > 0.0)],
     )
     add(
         "Hybrid braking shortens the stop compared with regeneration alone",
         "§4.3 (Fig. 4.2)",
-        f"braking {h['braking_duration_s']:.3f} s (hybrid) vs {r['braking_duration_s']:.3f} s (regen)",
+        f"braking {N(h['braking_duration_s']):.3f} s (hybrid) vs {N(r['braking_duration_s']):.3f} s (regen)",
         "full if the hybrid braking duration is the shorter",
         [("shorter", h["braking_duration_s"] < r["braking_duration_s"])],
     )
     add(
         "Hybrid braking has the larger peak braking torque",
         "§4.3 (Fig. 4.3)",
-        f"{h['torque_peak_braking_nm']:.0f} N m (hybrid) vs {r['torque_peak_braking_nm']:.0f} N m (regen)",
+        f"{N(h['torque_peak_braking_nm']):.0f} N m (hybrid) vs "
+        f"{N(r['torque_peak_braking_nm']):.0f} N m (regen)",
         "full if the hybrid peak braking torque is the more negative",
         [("larger", h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"])],
     )
     add(
         "Hybrid braking reduces the peak battery charge current",
         "§4.3 (Fig. 4.5)",
-        f"{h['i_batt_peak_charge_a']:.1f} A (hybrid) vs {r['i_batt_peak_charge_a']:.1f} A (regen)",
+        f"{N(h['i_batt_peak_charge_a']):.1f} A (hybrid) vs {N(r['i_batt_peak_charge_a']):.1f} A (regen)",
         "full if the hybrid peak charge current is the smaller in magnitude",
         [("smaller", abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"]))],
     )
     add(
         "Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
         "§4.3 (Figs 4.6–4.7)",
-        f"net {E_h / 1e3:.2f} kJ (hybrid) vs {E_r / 1e3:.2f} kJ (regen), SOC change "
-        f"{dsoc['hybrid']:+.4f} points",
+        f"net {N(E_h / 1e3):.2f} kJ (hybrid) vs {N(E_r / 1e3):.2f} kJ (regen), SOC change "
+        f"{N(dsoc['hybrid']):+.4f} points",
         f"{ENERGY_RULE}; parts: 'regenerates on net' (E_hybrid > 0) and 'less than regeneration "
         f"alone' (0 < E_hybrid < E_regen: a smaller regeneration needs one); {PARTS_RULE}",
         [("regenerates on net", E_h > 0.0), ("less than regeneration alone", 0.0 < E_h < E_r)],

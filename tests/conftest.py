@@ -1,6 +1,8 @@
 """Shared fixtures: each scenario and variant is simulated once per test session."""
 
 import json
+import math
+import re
 from pathlib import Path
 
 import pytest
@@ -37,6 +39,23 @@ VARIANTS = {
 def scenario_of(variant: str) -> str:
     """The scenario a variant name starts with."""
     return next(s for s in SCENARIOS if variant.startswith(s))
+
+
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def message_parts(message: str) -> tuple[str, list[float]]:
+    """A message's words (each number replaced by ``#``) and its numbers."""
+    return NUMBER.sub("#", message), [float(x) for x in NUMBER.findall(message)]
+
+
+def same_message(a: str, b: str, rel: float) -> bool:
+    """Two messages say the same: the same words, and numbers within ``rel`` of each other (a
+    message is compared by what it means, not by the last digits of its numbers)."""
+    (wa, na), (wb, nb) = message_parts(a), message_parts(b)
+    return wa == wb and all(
+        math.isclose(x, y, rel_tol=rel, abs_tol=1e-12) for x, y in zip(na, nb, strict=True)
+    )
 
 
 _cache: dict = {}

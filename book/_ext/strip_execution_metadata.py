@@ -14,7 +14,10 @@ are merged here (a display between two prints still separates them, as on screen
 
 With ``--provenance FILE`` (the JSON that ``provenance.py snapshot``
 printed before the execution) each notebook also records which hbrake version, git
-commit and lock file executed it, in its metadata (see ``provenance.py``).
+commit and lock file executed it, in its metadata (see ``provenance.py``). With ``--ledgers
+DIR`` (``make notebooks``: ``book/_ext/execute.py``'s ledgers) each notebook also stores its
+display ledger in ``metadata.hbrake.display``: every number it shows, as ``[key, raw value,
+text shown, rounding step, bound]`` in the order shown (:mod:`hbrake.display`).
 """
 
 import json
@@ -52,16 +55,28 @@ def merge_streams(outputs: list) -> list:
     return merged
 
 
+def ledger(path: pathlib.Path) -> list:
+    """A display ledger (JSON lines) as the rows stored in a notebook's metadata."""
+    rows = [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line]
+    return [[r["key"], r["raw"], r["shown"], r["step"], r["bound"]] for r in rows]
+
+
 def main(argv: list[str]) -> None:
-    prov = None
-    if argv[:1] == ["--provenance"]:
-        prov = json.loads(pathlib.Path(argv[1]).read_text(encoding="utf-8"))
+    prov, ledgers = None, None
+    while argv[:1] in (["--provenance"], ["--ledgers"]):
+        if argv[0] == "--provenance":
+            prov = json.loads(pathlib.Path(argv[1]).read_text(encoding="utf-8"))
+        else:
+            ledgers = pathlib.Path(argv[1])
         argv = argv[2:]
     for path in argv:
         nb = nbformat.read(path, as_version=4)
         strip(nb)
         if prov is not None:
             provenance.record(nb, prov)
+        if ledgers is not None:
+            led = ledgers / f"{pathlib.Path(path).stem}.jsonl"
+            nb.metadata.setdefault("hbrake", {})["display"] = ledger(led) if led.exists() else []
         nbformat.write(nb, path)
 
 

@@ -12,10 +12,12 @@ from pathlib import Path
 import pytest
 
 from hbrake import metrics
+from hbrake.display import agreement
+from hbrake.simulate import DEFAULT_RTOL
 
 BASELINE = json.loads((Path(__file__).parents[1] / "fixtures" / "metrics_baseline.json").read_text())
-RTOL = 1e-6
-"""Relative tolerance of the comparison."""
+RTOL = agreement(DEFAULT_RTOL["scipy"])
+"""Relative tolerance of the comparison: what a result reproduces to on another machine."""
 FLOOR = 1e-9
 """Absolute floor, as a fraction of the scale of the quantity (the largest magnitude of its
 unit within the case): a reordered sum moves an energy difference by ~5e-7 of it."""

@@ -10,14 +10,18 @@ are the same parameter set give the same metrics exactly, and every member stays
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
+from conftest import message_parts, same_message
 
 from hbrake import fast, metrics
 from hbrake._validate import ParameterError
+from hbrake.display import agreement
 from hbrake.machine import simulate_fixed_supply, thesis_table_iii
 from hbrake.scenarios import run
+from hbrake.simulate import DEFAULT_RTOL
 
 RESULTS = metrics.result_names()
 MEMBERS = [None, {"plug.R_ext": "6"}, {"plug.load_pu": "0.5"}, None]
@@ -113,8 +117,11 @@ def test_compiled_failure_names_the_reference_cause():
         run("regen", bad)
     with pytest.raises(SimulationError) as comp:
         run("regen", bad, engine="diffrax")
-    assert str(comp.value) == str(ref.value)
-    assert "at t = 1.495 s: battery 1: the power demand exceeds" in str(comp.value)
+    assert same_message(str(comp.value), str(ref.value), agreement(DEFAULT_RTOL["scipy"]))
+    words, _ = message_parts(str(comp.value))
+    assert "at t = # s: battery 1: the power demand exceeds" in words
+    t = float(re.search(r"at t = (\S+) s", str(comp.value)).group(1))
+    assert t == pytest.approx(1.495, abs=5e-4)
 
 
 def test_step_buffer_grows_until_it_suffices_or_reaches_the_limit():

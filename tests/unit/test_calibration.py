@@ -10,6 +10,7 @@ import pytest
 from hbrake import calibration as C
 from hbrake import robustness
 from hbrake._sweep_design import Factor
+from hbrake.display import agreement
 
 STORED = robustness.SWEEPS_DIR / C.FILE
 
@@ -77,12 +78,6 @@ def test_a_failing_point_is_far_and_recorded():
     assert ev.log[-1]["status"] == "failed" and "voltage_ratio" in ev.log[-1]["cause"]
 
 
-RESIMULATED = 1e-4
-"""Re-simulated residuals against the stored ones (relative). The compiled path's results move
-~1e-5 with XLA's code generation, not only with the model (measured: 7e-6 on regen_torque_peak
-when hbrake.fast.XLA_FLAG was introduced); the book prints them to 3 figures."""
-
-
 @pytest.mark.slow
 @pytest.mark.skipif(not STORED.is_file(), reason="no stored calibration (make sweeps)")
 def test_stored_calibration_resimulates():
@@ -94,8 +89,9 @@ def test_stored_calibration_resimulates():
     pb_table = robustness.compared_rows(robustness.compare_runs(runs))
     ev = C.Evaluator(pb_table, summary["rtol"], summary["engine"])
     r = ev.residuals(summary["best"]["point"])
+    rel = agreement(summary["rtol"])  # residuals are O(1) ratios: the same bound absolute
     for k, v in summary["residuals_best"].items():
-        assert r[k] == pytest.approx(v, rel=RESIMULATED, abs=1e-9), k
+        assert r[k] == pytest.approx(v, rel=rel, abs=rel), k
     assert summary["fit_rms"]["calibrated"] <= summary["fit_rms"]["defaults"]
     assert math.isclose(summary["n_points"], len(points))
     assert set(summary["fit_rows"]).isdisjoint(summary["judge_rows"])

@@ -10,9 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hbrake import assumptions, robustness, scenarios, sweep
+from hbrake import assumptions, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import factors, sample_table
 from hbrake._validate import DATA_DIR, DataFileError, ParameterError
+from hbrake.display import agreement
 
 REG = DATA_DIR / "assumptions.toml"
 
@@ -202,23 +203,50 @@ def _point(row: pd.Series, frame: pd.DataFrame) -> dict:
     }
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
-def test_stored_claims_samples_resimulate():
-    """5 samples drawn with a fixed seed, re-run on the manifest's path: every metric column matches."""
+def _same(a: float, b: float, rel: float) -> bool:
+    """Two results agree: both missing, both round-off below a bound, or within ``rel``."""
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    return math.isclose(a, b, rel_tol=rel, abs_tol=1e-12)
+
+
+def _resimulated_claims(n: int) -> None:
+    """``n`` samples drawn with a fixed seed, re-run on the manifest's path: every result metric
+    within the agreement of its rtol; every claim; every verdict whose margin exceeds it."""
     frame = robustness.load_claims()
     doc = frame.attrs["manifest"]
+    rel = agreement(doc["rtol"])
+    rows = thesis.thesis_values().set_index("id")
     ok = frame.index[frame.status == "ok"]
-    picks = np.random.default_rng(2026).choice(ok, 5, replace=False)
-    for i in picks:
+    for i in np.random.default_rng(2026).choice(ok, n, replace=False):
         row = frame.loc[i]
         new = robustness.evaluate(_point(row, frame), doc["engine"], doc["rtol"])
         assert new["status"] == "ok"
         for col in doc["metrics"]:
-            a, b = float(row[col]), float(new[col])
-            assert (math.isnan(a) and math.isnan(b)) or b == pytest.approx(a, rel=1e-6, abs=1e-12), (i, col)
-        for col in [c for c in frame.columns if c.startswith(("claim:", "verdict:"))]:
+            if scenarios.metrics.BY_NAME[col.split(":")[-1]].kind == "numerics":
+                continue  # round-off and solver statistics: never compared
+            assert _same(float(row[col]), float(new[col]), rel), (i, col, row[col], new[col])
+        for col in [c for c in frame.columns if c.startswith("claim:")]:
             assert new[col] == row[col], (i, col)
+        for col in [c for c in frame.columns if c.startswith("verdict:")]:
+            r = rows.loc[col.removeprefix("verdict:")]
+            ours = float(row[f"ours:{r.name}"])
+            tol = thesis.TOLERANCE[r.reading] if math.isnan(r.tolerance) else r.tolerance
+            if thesis.verdict_is_decided(r.reading, r.value, ours, tol, r.unit, rel):
+                assert new[col] == row[col], (i, col)
+
+
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_claims_sample_resimulates():
+    """The reduced check of make test: one sample."""
+    _resimulated_claims(1)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_claims_samples_resimulate():
+    """The full check of make test-all: five samples."""
+    _resimulated_claims(5)
 
 
 @pytest.mark.slow
@@ -229,6 +257,7 @@ def test_stored_morris_samples_resimulate(scenario):
         pytest.skip("no stored sweeps (make sweeps)")
     frame = sweep.load(path)
     doc = frame.attrs["manifest"]
+    rel = agreement(doc["rtol"])
     names = [f["name"] for f in doc["factors"]]
     ok = frame.index[frame.status == "ok"]
     for i in np.random.default_rng(7).choice(ok, 5 if scenario != "hybrid" else 2, replace=False):
@@ -236,8 +265,9 @@ def test_stored_morris_samples_resimulate(scenario):
         inputs = {k: row[k] for k in names} | doc["fixed"]
         m = scenarios.run(scenario, inputs, rtol=doc["rtol"], engine=doc["engine"]).metrics
         for col in doc["metrics"]:
-            a, b = float(row[col]), float(m[col])
-            assert (math.isnan(a) and math.isnan(b)) or b == pytest.approx(a, rel=1e-6, abs=1e-12), (i, col)
+            if scenarios.metrics.BY_NAME[col].kind == "numerics":
+                continue
+            assert _same(float(row[col]), float(m[col]), rel), (i, col, row[col], m[col])
 
 
 def test_residual_scales_by_tolerance_and_handles_signs_and_bounds():

@@ -1,0 +1,78 @@
+"""Measure how far every number the book shows moves between floating-point environments.
+
+Usage: ``python book/_ext/spread.py --out data/spread/notebooks.json NOTEBOOK...`` (``make spread``)
+
+Executes copies of the notebooks (``execute.py``, the stored ones stay) in each environment of
+:data:`ENVIRONMENTS` on top of the caller's, and compares their display ledgers
+(:mod:`hbrake.display`) entry by entry with the ledger stored in each notebook's metadata (made
+by ``make notebooks`` in the caller's environment). Writes, per notebook, the ledger's keys and
+each entry's spread: the largest difference of its raw value between the stored run and any
+other environment. ``tests/integration/test_display.py`` reads it: no shown number may lie
+within its spread of a rounding boundary.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+import nbformat
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parents[1] / "tests"))
+
+from fpenv import other  # noqa: E402
+from strip_execution_metadata import ledger  # noqa: E402
+
+
+def environments() -> dict[str, dict[str, str]]:
+    """Name -> variables set on top of the caller's environment: ``make test``'s, and a third
+    OpenBLAS core type."""
+    test_env = other()
+    third = "Sandybridge" if test_env["OPENBLAS_CORETYPE"] != "Sandybridge" else "Prescott"
+    return {
+        "make test (tests/fpenv.py)": test_env,
+        f"OPENBLAS_CORETYPE={third}": {"OPENBLAS_CORETYPE": third},
+    }
+
+
+def stored(path: pathlib.Path) -> list:
+    """The display ledger stored in a notebook's metadata."""
+    return nbformat.read(path, as_version=4).metadata.get("hbrake", {}).get("display", [])
+
+
+def main(argv: list[str]) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=pathlib.Path, required=True)
+    ap.add_argument("notebooks", nargs="+", type=pathlib.Path)
+    a = ap.parse_args(argv)
+    base = {nb.stem: stored(nb) for nb in a.notebooks}
+    spread = {name: [0.0] * len(rows) for name, rows in base.items()}
+    for env_name, extra in environments().items():
+        print(f"executing the notebooks in {env_name} ...", flush=True)
+        with tempfile.TemporaryDirectory() as tmp:
+            led, out = pathlib.Path(tmp, "ledgers"), pathlib.Path(tmp, "out")
+            cmd = [sys.executable, str(HERE / "execute.py"), "--ledgers", str(led), "--out", str(out)]
+            subprocess.run(cmd + [str(nb) for nb in a.notebooks], env=os.environ | extra, check=True)
+            for nb in a.notebooks:
+                rows, mine = base[nb.stem], ledger(led / f"{nb.stem}.jsonl")
+                if [r[0] for r in rows] != [r[0] for r in mine]:
+                    sys.exit(f"{nb}: the ledger's keys differ in {env_name}: re-run make notebooks first")
+                for k, (r, m) in enumerate(zip(rows, mine, strict=True)):
+                    spread[nb.stem][k] = max(spread[nb.stem][k], abs(float(r[1]) - float(m[1])))
+    doc = {
+        "environments": environments(),
+        "notebooks": {n: {"keys": [r[0] for r in base[n]], "spread": spread[n]} for n in base},
+    }
+    a.out.parent.mkdir(parents=True, exist_ok=True)
+    a.out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,43 @@
+"""The other floating-point environment of ``make test`` (``tests/fpenv.py``) really is another one:
+a metric moves between it and the caller's, and a caller's own core type is never reused."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import fpenv
+
+RUN = "import json; from hbrake.scenarios import run; print(json.dumps(run('regen').metrics))"
+
+
+def _metrics(env: dict[str, str]) -> dict:
+    out = subprocess.run([sys.executable, "-c", RUN], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def test_make_test_runs_in_the_other_environment():
+    """Under ``fpenv.py exec`` (as make test runs the tests) this process has the other environment."""
+    if fpenv.CALLER_ENV not in os.environ:
+        return  # run by hand: nothing to check here; the next test still compares the two
+    expected = fpenv.other(fpenv.caller())
+    assert {k: os.environ.get(k) for k in expected} == expected
+
+
+def test_a_metric_moves_between_the_caller_and_the_other_environment():
+    caller = fpenv.caller()
+    mine, theirs = _metrics(caller), _metrics(caller | fpenv.other(caller))
+    moved = [k for k, v in mine.items() if v != theirs[k] and v == v]
+    assert moved, "the other environment gives bit-identical metrics: it is no check"
+
+
+def test_a_caller_core_type_is_never_reused():
+    for core in ("Prescott", "prescott", "Sandybridge", "Haswell", ""):
+        assert fpenv.other({"OPENBLAS_CORETYPE": core})["OPENBLAS_CORETYPE"].lower() != core.lower()
+
+
+def test_xla_flags_of_the_caller_are_kept():
+    flags = fpenv.other({"XLA_FLAGS": "--xla_cpu_use_fusion_emitters=false"})["XLA_FLAGS"]
+    assert flags == f"--xla_cpu_use_fusion_emitters=false {fpenv.XLA_ISA}"
