@@ -41,6 +41,11 @@ VOLTAGE = Precision(sig=6)
 """Battery voltages: the rises while braking are a few volts on 460 V (spread ~1e-9 relative)."""
 SOC = Precision(sig=7)
 """States of charge: the thesis's changes are hundredths of a point on ~99.9 % (spread ~3e-11)."""
+SOC_CHANGE = Precision(sig=3)
+"""SOC changes (hundredths of a point, a difference of two states of charge: spread up to 6e-7
+relative; at 4 digits one value lay within its spread of a rounding boundary)."""
+AT_ZERO = Precision(sig=4, bound=1e-6)
+"""A torque that is zero in exact arithmetic (at synchronous speed): round-off, shown as a bound."""
 MISMATCH = Precision(sig=4, bound=1.0)
 """Energy created by a coupling (J): round-off under power coupling (below 1 J), kJ under the thesis's."""
 
@@ -317,6 +322,7 @@ REGISTRY: tuple[Metric, ...] = (
         "SOC at the end minus SOC at the brake",
         "+ the battery gained charge",
         fn=lambda v: float(v.frame.soc_pct.iloc[-1]) - _soc(v, v.y_brake),
+        display=SOC_CHANGE,
     ),
     Metric(
         "slip_initial",
@@ -417,6 +423,7 @@ REGISTRY: tuple[Metric, ...] = (
         "free acceleration: torque at the end (synchronous speed)",
         TORQUE,
         group="free_acceleration",
+        display=AT_ZERO,
     ),
     Metric(
         "omega_r_final_rad_s", "rad/s", "free acceleration: rotor speed at the end", group="free_acceleration"

@@ -19,8 +19,8 @@ import pandas as pd
 
 from hbrake import scenarios
 from hbrake.battery import BatteryModel, it_from_soc, thesis_pack_aux, thesis_pack_main
+from hbrake.display import DERIVED, Precision, text
 from hbrake.display import Number as N
-from hbrake.display import Precision, text
 from hbrake.machine import thesis_table_iii
 from hbrake.thesis import (
     KINDS,
@@ -225,6 +225,38 @@ def sig(x: Any, n: int = SIG) -> str:
     return text(float(x), Precision(sig=n))
 
 
+def row_precision(metric: str) -> Precision:
+    """The display precision of a thesis row's value of ours: its metric's, where the row reads
+    one metric (:func:`hbrake.metrics.precision`), else :data:`hbrake.display.DERIVED`."""
+    from hbrake import metrics
+
+    return metrics.precision(metric) if metric in metrics.BY_NAME else DERIVED
+
+
+def precision_of(name: str, comparison: pd.DataFrame) -> Precision:
+    """The display precision of a value of :func:`attribution_values`: ``d_<id>``/``t_<id>`` (ours
+    of a thesis row) at the row's metric's (:func:`row_precision`), every other at
+    :data:`hbrake.display.DERIVED`.
+
+    Parameters
+    ----------
+    name : str
+    comparison : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table (its ``id`` and ``metric`` columns).
+
+    Returns
+    -------
+    Precision
+    """
+    pre, _, rid = name.partition("_")
+    metric = dict(zip(comparison.id, comparison.metric, strict=True)).get(rid, "")
+    return row_precision(metric) if pre in ("d", "t") else DERIVED
+
+
+def _ours_text(x: float, metric: str) -> str:
+    return "—" if x is None or math.isnan(x) else text(float(x), row_precision(metric))
+
+
 def comparison_table(c: pd.DataFrame) -> pd.DataFrame:
     """A comparison (``compare()``) as a table of text, indexed by id."""
     out = pd.DataFrame(
@@ -234,7 +266,7 @@ def comparison_table(c: pd.DataFrame) -> pd.DataFrame:
             "quantity": c.quantity,
             "thesis": c.thesis.map(sig),
             "unit": c.unit,
-            "ours": c.ours.map(sig),
+            "ours": [_ours_text(x, m) for x, m in zip(c.ours, c.metric, strict=True)],
             "ratio": c.ratio.map(sig),
             "verdict": c.verdict,
             "kind": c.kind,

@@ -32,7 +32,7 @@ from hbrake import scenarios, thesis
 from hbrake.battery import BatteryDomainError, thesis_pack_aux, thesis_pack_main
 from hbrake.components import K_ALIGN
 from hbrake.control import regenerative_torque_limit
-from hbrake.display import DERIVED, Precision
+from hbrake.display import DERIVED, Precision, text
 from hbrake.display import Number as N
 from hbrake.drive import SimulationError
 from hbrake.machine import thesis_table_ii
@@ -411,7 +411,7 @@ def failed(tidy: pd.DataFrame) -> pd.DataFrame:
 def _fmt(v: float, d: float) -> str:
     if not math.isfinite(v):
         return "failed"
-    rel = f" ({N(round(100.0 * (v - d) / abs(d), 1) + 0.0):+.1f} %)" if d != 0 else ""
+    rel = f" ({N(100.0 * (v - d) / abs(d)):+.1f} %)" if d != 0 else ""
     return f"{N(v):.4g}{rel}"
 
 
@@ -554,9 +554,10 @@ def study_values(tidy: pd.DataFrame) -> dict[str, float]:
     return out
 
 
-CHANGE = Precision(sig=4, resolution=0.01)
-"""Relative changes in percent (``_rel``): to 0.01 %; an input that does not move a metric moves it
-by round-off (~1e-5 %), which is shown as 0."""
+CHANGE = Precision(sig=3, resolution=0.1)
+"""Relative changes in percent (``_rel``): to 0.1 %; an input that does not move a metric moves it
+by round-off (~1e-5 %), which is shown as 0 (at 0.01 % one value, 4.745003 %, lay within its
+measured spread of a rounding boundary)."""
 
 
 def precision_of(name: str) -> Precision:
@@ -910,7 +911,7 @@ def scan_table(scan: pd.DataFrame) -> pd.DataFrame:
         },
         names=[GUARD, "foc.decel_cmd (rad/s²)"],
     )
-    return table.map(lambda v: f"{N(round(v, 4) + 0.0):.4f}")
+    return table.map(lambda v: text(v, DERIVED, "decel_table"))
 
 
 def torque_limited_deceleration(result: scenarios.Result) -> tuple[float, float, float]:

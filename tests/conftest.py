@@ -111,9 +111,22 @@ def pytest_configure(config):
     jax.monitoring.register_event_duration_secs_listener(listen)
 
 
+def pytest_sessionfinish(session):
+    """Under pytest-xdist, a worker hands its compilation times to the controller."""
+    if hasattr(session.config, "workeroutput"):
+        session.config.workeroutput["jax_compile"] = dict(_compile_seconds)
+
+
+def pytest_testnodedown(node, error):
+    """The controller adds up its workers' compilation times (pytest-xdist's hook)."""
+    for name, s in getattr(node, "workeroutput", {}).get("jax_compile", {}).items():
+        _compile_seconds[name] += s
+
+
 def pytest_terminal_summary(terminalreporter):
     total = sum(_compile_seconds.values())
     parts = ", ".join(f"{name} {s:.1f} s" for name, s in _compile_seconds.items())
     terminalreporter.write_line(
-        f"JAX compilation in this pytest process: {total:.1f} s ({parts}; subprocesses not counted)"
+        f"JAX compilation in the pytest processes (workers added up): {total:.1f} s ({parts}; "
+        "subprocesses not counted)"
     )
