@@ -247,6 +247,27 @@ largest spread measured is 1.2e-6 at the reference's rtol 1e-8 (a peak discharge
 or reference value."""
 
 
+AGREEMENT_FLOOR = 10.0
+"""The absolute floor of that agreement, as a fraction ``AGREEMENT_FLOOR * rtol`` of the largest
+magnitude of the same unit in the run: a value near zero that is a difference of integrated
+states (an energy to the battery of a few joules in a stop of 80 kJ) carries their error."""
+
+
+def agreement_floor(rtol: float) -> float:
+    """The absolute floor of :func:`agreement`, relative to the run's scale of the unit.
+
+    Parameters
+    ----------
+    rtol : float
+
+    Returns
+    -------
+    float
+        ``AGREEMENT_FLOOR * rtol``.
+    """
+    return AGREEMENT_FLOOR * rtol
+
+
 def agreement(rtol: float) -> float:
     """The relative agreement to expect of a result recomputed elsewhere at tolerance ``rtol``.
 

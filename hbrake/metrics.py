@@ -16,14 +16,16 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from hbrake.display import EXACT, ROUND_OFF, Precision
 from hbrake.display import text as display_text
 from hbrake.vehicle import vehicle_speed
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 BATTERY_SIGN = "battery current and power: + discharge, − charge"
 DISPLAY_MARGIN = 20.0
@@ -548,6 +550,8 @@ def precision_table(spread_dir) -> pd.DataFrame:
 
 def table() -> pd.DataFrame:
     """The registry as a table (for the book)."""
+    import pandas as pd
+
     return pd.DataFrame(
         [
             {

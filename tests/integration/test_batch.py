@@ -120,8 +120,9 @@ def test_compiled_failure_names_the_reference_cause():
     assert same_message(str(comp.value), str(ref.value), agreement(DEFAULT_RTOL["scipy"]))
     words, _ = message_parts(str(comp.value))
     assert "at t = # s: battery 1: the power demand exceeds" in words
+    # The first accepted step outside the domain: its time depends on the steps taken.
     t = float(re.search(r"at t = (\S+) s", str(comp.value)).group(1))
-    assert t == pytest.approx(1.495, abs=5e-4)
+    assert t == pytest.approx(1.495, rel=1e-4)
 
 
 def test_step_buffer_grows_until_it_suffices_or_reaches_the_limit():

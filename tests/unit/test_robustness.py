@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hbrake import assumptions, robustness, scenarios, sweep, thesis
+from hbrake import assumptions, metrics, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import factors, sample_table
 from hbrake._validate import DATA_DIR, DataFileError, ParameterError
-from hbrake.display import agreement
+from hbrake.display import agreement, agreement_floor
 
 REG = DATA_DIR / "assumptions.toml"
 
@@ -203,16 +203,43 @@ def _point(row: pd.Series, frame: pd.DataFrame) -> dict:
     }
 
 
-def _same(a: float, b: float, rel: float) -> bool:
-    """Two results agree: both missing, both round-off below a bound, or within ``rel``."""
-    if math.isnan(a) or math.isnan(b):
-        return math.isnan(a) and math.isnan(b)
-    return math.isclose(a, b, rel_tol=rel, abs_tol=1e-12)
+SOLVER_WORK = ("rhs_evaluations",)
+"""Metrics that count the solver's work, not results (they change with the Jacobian given)."""
+LEDGER_BOUND = 1e-6
+"""The ledger's residual measures the integration error: it must stay below this bound (or
+the stored value), not repeat its digits."""
+
+
+def _same_metric(row: pd.Series, columns: list[str], col: str, new: float, rtol: float) -> bool:
+    """Whether the re-simulated ``new`` matches the stored ``row[col]`` (``SCENARIO:`` prefix
+    allowed) of a sweep run at ``rtol``: within :func:`hbrake.display.agreement` relative, or
+    :func:`hbrake.display.agreement_floor` of the largest stored value of its unit in the row
+    (a difference of integrated states, such as 2.84 J of energy to the battery in a stop of
+    80 kJ, carries their error); the solver's work is not compared, the ledger's residual only
+    against its bound. Measured (the reference path traced, issue 21): a peak of the plugged
+    machine's transient moved 1.1e-6 at rtol 1e-8; a claims sweep's peak battery current 2.9e-5
+    at rtol 1e-6."""
+    name = col.split(":")[-1]
+    old = float(row[col])
+    if name in SOLVER_WORK:
+        return True
+    if name == "ledger_residual":
+        return new <= max(LEDGER_BOUND, old)
+    unit = metrics.BY_NAME[name].unit
+    values = [
+        abs(float(row[c]))
+        for c in columns
+        if metrics.BY_NAME[c.split(":")[-1]].unit == unit and c.split(":")[-1] not in SOLVER_WORK
+    ]
+    scale = max((v for v in values if math.isfinite(v)), default=0.0)
+    if math.isnan(old) or math.isnan(new):
+        return math.isnan(old) and math.isnan(new)
+    return math.isclose(new, old, rel_tol=agreement(rtol), abs_tol=agreement_floor(rtol) * scale)
 
 
 def _resimulated_claims(n: int) -> None:
-    """``n`` samples drawn with a fixed seed, re-run on the manifest's path: every result metric
-    within the agreement of its rtol; every claim; every verdict whose margin exceeds it."""
+    """``n`` samples drawn with a fixed seed, re-run on the manifest's path: every metric within
+    :func:`_same_metric`; every claim; every verdict whose margin exceeds the agreement."""
     frame = robustness.load_claims()
     doc = frame.attrs["manifest"]
     rel = agreement(doc["rtol"])
@@ -223,9 +250,8 @@ def _resimulated_claims(n: int) -> None:
         new = robustness.evaluate(_point(row, frame), doc["engine"], doc["rtol"])
         assert new["status"] == "ok"
         for col in doc["metrics"]:
-            if scenarios.metrics.BY_NAME[col.split(":")[-1]].kind == "numerics":
-                continue  # round-off and solver statistics: never compared
-            assert _same(float(row[col]), float(new[col]), rel), (i, col, row[col], new[col])
+            same = _same_metric(row, doc["metrics"], col, float(new[col]), doc["rtol"])
+            assert same, (i, col, row[col], new[col])
         for col in [c for c in frame.columns if c.startswith("claim:")]:
             assert new[col] == row[col], (i, col)
         for col in [c for c in frame.columns if c.startswith("verdict:")]:
@@ -257,7 +283,6 @@ def test_stored_morris_samples_resimulate(scenario):
         pytest.skip("no stored sweeps (make sweeps)")
     frame = sweep.load(path)
     doc = frame.attrs["manifest"]
-    rel = agreement(doc["rtol"])
     names = [f["name"] for f in doc["factors"]]
     ok = frame.index[frame.status == "ok"]
     for i in np.random.default_rng(7).choice(ok, 5 if scenario != "hybrid" else 2, replace=False):
@@ -265,9 +290,8 @@ def test_stored_morris_samples_resimulate(scenario):
         inputs = {k: row[k] for k in names} | doc["fixed"]
         m = scenarios.run(scenario, inputs, rtol=doc["rtol"], engine=doc["engine"]).metrics
         for col in doc["metrics"]:
-            if scenarios.metrics.BY_NAME[col].kind == "numerics":
-                continue
-            assert _same(float(row[col]), float(m[col]), rel), (i, col, row[col], m[col])
+            same = _same_metric(row, doc["metrics"], col, float(m[col]), doc["rtol"])
+            assert same, (i, col, row[col], m[col])
 
 
 def test_residual_scales_by_tolerance_and_handles_signs_and_bounds():
