@@ -123,12 +123,13 @@ notebooks: $(VENV)/.installed
 # The spread of every number the book shows, measured: the notebooks executed (copies; the stored
 # ones stay) in each environment of benchmarks/spread.py, their display ledgers compared with the
 # stored ones (book/_ext/spread.py -> data/spread/notebooks.json), and the metrics' spread over
-# every variant on both engines (benchmarks/spread.py -> data/spread/metrics_*.csv). After `make
+# every variant on every engine (benchmarks/spread.py -> data/spread/metrics_*.csv). After `make
 # notebooks`; tests/integration/test_display.py checks the stored outputs against it.
 spread: $(VENV)/.installed
 	$(PY) book/_ext/spread.py --out data/spread/notebooks.json $(NOTEBOOKS)
 	$(PY) benchmarks/spread.py --engine scipy --out data/spread
 	$(PY) benchmarks/spread.py --engine diffrax --out data/spread
+	$(PY) benchmarks/spread.py --engine idaklu --out data/spread
 
 benchmark: $(VENV)/.installed
 	@if [ -f benchmarks/run.py ]; then $(PY) benchmarks/run.py; \

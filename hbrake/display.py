@@ -193,8 +193,8 @@ def formatted(x: float, spec: str, key: str = "") -> str:
         raise ValueError(f"format {spec!r}: give a precision (.Nf, .Ng, .Ne or .N%)")
     n, kind = int(m["digits"]), m["kind"]
     shown = format(x + 0.0, spec)
-    if shown.lstrip().startswith("-") and float(shown.strip().rstrip("%")) == 0.0:
-        shown = shown.replace("-", " " if shown[0] == " " else "", 1)  # no "-0.0"
+    if shown.lstrip().startswith("-") and float(shown.strip().rstrip("%")) == 0.0:  # no "-0.0"
+        shown = shown.replace("-", "+" if "+" in spec else (" " if shown[0] == " " else ""), 1)
     step = 0.0
     if math.isfinite(x) and x != 0.0:
         mag = math.floor(math.log10(abs(x)))

@@ -43,6 +43,9 @@ VOLTAGE = Precision(sig=6)
 """Battery voltages: the rises while braking are a few volts on 460 V (spread ~1e-9 relative)."""
 SOC = Precision(sig=7)
 """States of charge: the thesis's changes are hundredths of a point on ~99.9 % (spread ~3e-11)."""
+SLIP = Precision(sig=3)
+"""Slips (a difference, 1 − ω_r/ω_e: relative spread up to 2.7e-6; at 4 digits the hybrid's
+0.0057555 lay within its spread of a rounding boundary)."""
 SOC_CHANGE = Precision(sig=3)
 """SOC changes (hundredths of a point, a difference of two states of charge: spread up to 6e-7
 relative; at 4 digits one value lay within its spread of a rounding boundary)."""
@@ -331,6 +334,7 @@ REGISTRY: tuple[Metric, ...] = (
         "-",
         "slip of the braking machine just before the brake",
         fn=lambda v: float(v.before[f"slip_{v.braking_key}"].iloc[-1]),
+        display=SLIP,
     ),
     Metric(
         "energy_to_battery_j",
@@ -533,10 +537,12 @@ def precision_table(spread_dir) -> pd.DataFrame:
     """
     from pathlib import Path
 
+    import pandas as pd
+
     out = pd.DataFrame(
         {"shown at": {m.name: precision_text(m.display) for m in REGISTRY if m.fn is not None}}
     )
-    for engine in ("scipy", "diffrax"):
+    for engine in ("scipy", "diffrax", "idaklu"):
         path = Path(spread_dir) / f"metrics_{engine}.csv"
         if path.is_file():
             t = pd.read_csv(path, index_col="metric", keep_default_na=False)

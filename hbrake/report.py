@@ -444,7 +444,10 @@ def extra_table(
         order.update({k: r.metrics for k, r in extra.items() if k.startswith(s)})
     return pd.DataFrame(
         {
-            k: {lab: sig(m[key] / (1e3 if key.endswith("_j") else 1.0)) for key, lab in SENS_COLUMNS}
+            k: {
+                lab: _ours_text(m[key] / (1e3 if key.endswith("_j") else 1.0), key)
+                for key, lab in SENS_COLUMNS
+            }
             for k, m in order.items()
         }
     ).T

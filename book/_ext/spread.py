@@ -1,6 +1,7 @@
 """Measure how far every number the book shows moves between floating-point environments.
 
-Usage: ``python book/_ext/spread.py --out data/spread/notebooks.json NOTEBOOK...`` (``make spread``)
+Usage: ``python book/_ext/spread.py --out data/spread/notebooks.json [--update] NOTEBOOK...``
+(``make spread``; ``--update`` keeps the other notebooks' entries of an existing file)
 
 Executes copies of the notebooks (``execute.py``, the stored ones stay) in each environment of
 :data:`ENVIRONMENTS` on top of the caller's, and compares their display ledgers
@@ -49,6 +50,7 @@ def stored(path: pathlib.Path) -> list:
 def main(argv: list[str]) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=pathlib.Path, required=True)
+    ap.add_argument("--update", action="store_true", help="keep the other notebooks of --out")
     ap.add_argument("notebooks", nargs="+", type=pathlib.Path)
     a = ap.parse_args(argv)
     base = {nb.stem: stored(nb) for nb in a.notebooks}
@@ -65,10 +67,9 @@ def main(argv: list[str]) -> None:
                     sys.exit(f"{nb}: the ledger's keys differ in {env_name}: re-run make notebooks first")
                 for k, (r, m) in enumerate(zip(rows, mine, strict=True)):
                     spread[nb.stem][k] = max(spread[nb.stem][k], abs(float(r[1]) - float(m[1])))
-    doc = {
-        "environments": environments(),
-        "notebooks": {n: {"keys": [r[0] for r in base[n]], "spread": spread[n]} for n in base},
-    }
+    measured = {n: {"keys": [r[0] for r in base[n]], "spread": spread[n]} for n in base}
+    kept = json.loads(a.out.read_text(encoding="utf-8"))["notebooks"] if a.update and a.out.exists() else {}
+    doc = {"environments": environments(), "notebooks": dict(sorted((kept | measured).items()))}
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {a.out}")

@@ -124,12 +124,12 @@ def test_no_shown_number_lies_within_its_spread_of_a_rounding_boundary(capsys):
 
 def test_metric_precision_covers_the_measured_spread():
     """A metric's rounding step, at the smallest magnitude it takes in the baseline runs, lies at
-    least ``DISPLAY_MARGIN`` times above its largest measured spread (both engines, each at its
+    least ``DISPLAY_MARGIN`` times above its largest measured spread (every engine, each at its
     default tolerance)."""
-    from hbrake.simulate import DEFAULT_RTOL
+    from hbrake.simulate import DEFAULT_RTOL, ENGINES
 
     baseline = json.loads((ROOT / "tests" / "fixtures" / "metrics_baseline.json").read_text(encoding="utf-8"))
-    for engine in ("scipy", "diffrax"):
+    for engine in ENGINES:
         table = pd.read_csv(ROOT / "data" / "spread" / f"metrics_{engine}.csv", index_col="metric")
         for m in metrics.REGISTRY:
             if m.name not in table.index or m.display.bound or m.display == display.EXACT:
