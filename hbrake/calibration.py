@@ -649,9 +649,10 @@ def plot_residuals(summary: dict):
 
 
 def load(folder: Path | None = None) -> tuple[dict, pd.DataFrame]:
-    """The stored calibration: its summary and every evaluated point."""
+    """The stored calibration: its summary (read by :func:`hbrake.sweep.read_json`) and every
+    evaluated point."""
     folder = folder or robustness.SWEEPS_DIR
-    summary = json.loads((folder / FILE).read_text(encoding="utf-8"))
+    summary = sweep.read_json(folder / FILE)
     return summary, sweep.read_table(folder / POINTS)
 
 
@@ -664,9 +665,9 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     summary, points = calibrate(a.out, a.workers, engine=a.engine)
-    from hbrake.cli import version
+    from hbrake.cli import version_fields
 
-    summary = {"hbrake": version(), "git": sweep._git_commit(), "finished": sweep._now(), **summary}
+    summary = {**version_fields(), "git": sweep._git_commit(), "finished": sweep._now(), **summary}
     summary["wall_s"] = time.perf_counter() - t0
     for f in summary["factors"]:
         f.pop("periodic", None)

@@ -40,7 +40,13 @@ Output:
   prints the comparison table as rows (:func:`compare_document`). Every row of ``compare``
   (text, JSON, CSV) carries its kind (simulation input, model identity, substantive) and the
   rule of its verdict; JSON and CSV also the reason for the kind. The counts printed count
-  the substantive rows, then all rows.
+  the substantive rows, then all rows. ``params`` prints aligned columns (input, value, unit,
+  kind, allowed; each as wide as its longest cell) with the source, reason and sweep
+  treatment on lines below; ``params --json`` one object (:func:`params_document`).
+* Every JSON object hbrake writes (``run``, ``compare``, ``envelope``, ``params``, the sweep
+  manifests, the robustness and calibration records) begins with ``version``, hbrake's
+  version; ``hbrake``, the same value under the old key, stays for one release
+  (:func:`version_fields`).
 * A missing value (NaN, or an infinity) is ``null`` in JSON and also printed ``null`` in the
   text output of ``run`` and ``compare``; in CSV it is an empty cell.
 * A write error (a full disk, ``> /dev/full``) is one line and status 2.
@@ -171,6 +177,15 @@ def version() -> str:
         if project["name"] == "hbrake":
             return str(project["version"])
     return "unknown"
+
+
+def version_fields() -> dict[str, str]:
+    """The version keys that open every JSON object hbrake writes: ``version`` (:func:`version`)
+    and ``hbrake``, the same value under the key's old name, kept for one release (0.1.x) for
+    readers of the old key and then removed. Readers of stored files take either
+    (:func:`hbrake.sweep.read_json`)."""
+    v = version()
+    return {"version": v, "hbrake": v}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -343,8 +358,8 @@ def _no_csv_with_json(args) -> None:
 def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> dict:
     """The JSON object of ``hbrake run --json``.
 
-    Keys: ``hbrake`` (the version), ``scenario``, ``engine``, ``rtol`` and ``solver`` (the
-    engine's default tolerance and its solver), ``inputs`` (every resolved input,
+    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``engine``,
+    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``inputs`` (every resolved input,
     ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the ``--set`` values as
     parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
     :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
@@ -358,7 +373,7 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
         m = BY_NAME.get(name)
         units[name] = {"unit": m.unit, "meaning": m.meaning, "sign": m.sign} if m else None
     return {
-        "hbrake": version(),
+        **version_fields(),
         "scenario": res.scenario,
         **_settings(res, engine),
         "inputs": dict(res.parameters),
@@ -399,16 +414,85 @@ def _cmd_run(args) -> int:
     return EXIT_OK
 
 
-def _cmd_params(args) -> int:
-    lines = []
-    for name, e in entries(args.scenario).items():
-        lines.append(
-            f"{name:28s} {e.value!s:>10} {e.unit:10s} {e.kind:10s} allowed {e.allowed:24s} {e.source}"
-        )
+PARAMS_COLUMNS = ("input", "value", "unit", "kind", "allowed")
+"""The aligned columns of ``hbrake params`` (text); source, reason and sweep follow below each row."""
+
+
+def params_text(scenario: str) -> str:
+    """The text of ``hbrake params SCENARIO``: a header, then per input one row of
+    :data:`PARAMS_COLUMNS`, each column as wide as its longest cell and two spaces apart (the
+    value right-aligned), and below it the input's ``source:``, ``reason:`` and ``sweep:``, one
+    line each."""
+    ent = entries(scenario)
+    rows = [PARAMS_COLUMNS] + [(name, str(e.value), e.unit, e.kind, e.allowed) for name, e in ent.items()]
+    widths = [max(len(r[j]) for r in rows) for j in range(len(PARAMS_COLUMNS))]
+
+    def row(cells) -> str:
+        text = [
+            f"{c:>{w}}" if j == 1 else f"{c:<{w}}" for j, (c, w) in enumerate(zip(cells, widths, strict=True))
+        ]
+        return "  ".join(text).rstrip()
+
+    lines = [row(rows[0])]
+    for cells, e in zip(rows[1:], ent.values(), strict=True):
+        lines.append(row(cells))
+        lines.append(f"{'':4s}source: {_one_line(e.source)}")
         lines.append(f"{'':4s}reason: {_one_line(e.reason)}")
         lines.append(f"{'':4s}sweep: {sweep_text(e)}")
-    _print("\n".join(lines))
+    return "\n".join(lines)
+
+
+def params_document(scenario: str) -> dict:
+    """The JSON object of ``hbrake params SCENARIO --json``.
+
+    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario`` and ``inputs``:
+    per input (``SECTION.KEY``, in the text's order) its ``value``, ``unit``, ``kind``
+    (``thesis`` or ``assumption``), ``allowed`` and ``plausible`` (``{"low", "high"}`` of a
+    number, ``{"choices"}`` of a choice; ``plausible`` also its ``reason``, ``null`` where the
+    register states none and the plausible range is the allowed one), ``source``, ``reason``
+    and ``sweep`` (:func:`sweep_treatment`).
+    """
+    inputs = {}
+    for name, e in entries(scenario).items():
+        if e.choices:
+            allowed: dict[str, Any] = {"choices": list(e.choices)}
+            plausible: dict[str, Any] = {"choices": list(e.plausible_choices)}
+        else:
+            lo, hi = e.plausible_range
+            allowed, plausible = {"low": e.low, "high": e.high}, {"low": lo, "high": hi}
+        inputs[name] = {
+            "value": e.value,
+            "unit": e.unit,
+            "kind": e.kind,
+            "allowed": allowed,
+            "plausible": {**plausible, "reason": e.plausible_reason},
+            "source": e.source,
+            "reason": e.reason,
+            "sweep": sweep_treatment(e),
+        }
+    return {**version_fields(), "scenario": scenario, "inputs": inputs}
+
+
+def _cmd_params(args) -> int:
+    _print(_dumps(params_document(args.scenario)) if args.json else params_text(args.scenario))
     return EXIT_OK
+
+
+def sweep_treatment(e) -> dict:
+    """How ``hbrake sweep`` treats a register entry, as JSON: ``varied`` (by default, without
+    ``--vary``), ``held`` (why not: ``"thesis"``, a thesis input held as stated unless named
+    with ``--vary``; ``"window"``, an output window, ``sweep = false``; ``null`` when varied),
+    ``plausible_single`` (``--space plausible`` holds it at one value), ``contrary`` (the
+    choices left out of the plausible space, reported beside it) and ``text``
+    (:func:`sweep_text`)."""
+    held = "thesis" if e.kind != "assumption" else None if e.sweep else "window"
+    return {
+        "varied": held is None,
+        "held": held,
+        "plausible_single": e.plausible_single,
+        "contrary": list(e.contrary),
+        "text": sweep_text(e),
+    }
 
 
 def sweep_text(e) -> str:
@@ -458,13 +542,14 @@ def _verdict_counts(table) -> dict[str, int]:
 
 
 def compare_document(table) -> dict:
-    """The JSON object of ``hbrake compare --json``: ``hbrake`` (the version), ``columns``,
-    ``rows`` (one object per thesis value, with its kind and rule; NaN as ``null``),
-    ``verdicts`` (counts over all rows) and ``verdicts_substantive`` (over the substantive rows)."""
+    """The JSON object of ``hbrake compare --json``: ``version`` (and ``hbrake``,
+    :func:`version_fields`), ``columns``, ``rows`` (one object per thesis value, with its kind
+    and rule; NaN as ``null``), ``verdicts`` (counts over all rows) and
+    ``verdicts_substantive`` (over the substantive rows)."""
     from hbrake.thesis import substantive
 
     return {
-        "hbrake": version(),
+        **version_fields(),
         "columns": list(table.columns),
         "rows": table.to_dict(orient="records"),
         "verdicts": _verdict_counts(table),
@@ -526,7 +611,7 @@ def _cmd_envelope(args) -> int:
     table, summary = envelope(args.scenario, key, values, overrides)
     if args.json:
         doc = {
-            "hbrake": version(),
+            **version_fields(),
             "scenario": args.scenario,
             "over": key,
             "values": values,
@@ -721,10 +806,16 @@ def parser() -> argparse.ArgumentParser:
         "params",
         help="list the inputs --set can override, with their reasons",
         description="List every input of a scenario: value, unit, kind, allowed range, source and reason.",
-        epilog=scen + "\n\nexample: hbrake params hybrid",
+        epilog=scen + "\n\nexamples:\n  hbrake params hybrid\n  hbrake params regen --json",
         formatter_class=raw,
     )
     _scenario_arg(q)
+    q.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object: per input its value, unit, kind, allowed and plausible "
+        "ranges, source, reason and sweep treatment",
+    )
     q.set_defaults(func=_cmd_params)
     c = sub.add_parser(
         "compare",

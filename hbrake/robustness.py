@@ -546,26 +546,25 @@ def plot_sobol(table: pd.DataFrame, metrics: list[str], title: str = ""):
 
 
 def load_claims(folder: Path | None = None) -> pd.DataFrame:
-    """The stored claims sweep with its manifest as ``attrs["manifest"]``."""
-    import json
-
+    """The stored claims sweep with its manifest as ``attrs["manifest"]`` (read by
+    :func:`hbrake.sweep.read_json`)."""
     from hbrake import sweep
 
     path = (folder or SWEEPS_DIR) / CLAIMS_FILE
     frame = sweep.read_table(path)
-    frame.attrs["manifest"] = json.loads(sweep.manifest_path(path).read_text(encoding="utf-8"))
+    frame.attrs["manifest"] = sweep.read_json(sweep.manifest_path(path))
     return frame
 
 
 def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) -> None:
     """The claims table and its manifest (same keys as ``hbrake.sweep.manifest`` where they apply)."""
     from hbrake import metrics, sweep
-    from hbrake.cli import version
+    from hbrake.cli import version_fields
 
     path = folder / CLAIMS_FILE
     sweep.write_table(frame, path)
     doc = {
-        "hbrake": version(),
+        **version_fields(),
         "git": sweep._git_commit(),
         "status": "complete",
         "samples": len(frame),

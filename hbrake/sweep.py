@@ -23,7 +23,8 @@ are rows ``failed`` with the cause). With ``out``, each finished chunk is writte
 journal folder beside the output (``OUT.journal/``); Ctrl-C (:class:`Interrupted`) keeps the
 journal, writes the rows done and a manifest saying ``partial``; ``resume=True`` runs only
 the chunks missing from the journal. The table is written atomically (a temporary file
-renamed), with the manifest ``OUT.manifest.json`` beside it: hbrake version, git commit, the
+renamed), with the manifest ``OUT.manifest.json`` beside it: hbrake version (``version``;
+``hbrake`` too, its old name, for one release), git commit, the
 design, seed, factors and their ranges, the ``--set`` inputs, engine, dates and
 ``complete`` or ``partial``.
 
@@ -745,14 +746,14 @@ def manifest(
     """The manifest of a sweep written to a file."""
     import importlib.metadata
 
-    from hbrake.cli import version
+    from hbrake.cli import version_fields
 
     versions = {}
     for dist in ("dask", "distributed", "SALib", "scipy", "numpy", "pandas", "pyarrow"):
         with contextlib.suppress(importlib.metadata.PackageNotFoundError):
             versions[dist] = importlib.metadata.version(dist)
     return {
-        "hbrake": version(),
+        **version_fields(),
         "git": _git_commit(),
         "status": status,
         "samples": total,
@@ -776,11 +777,22 @@ def _finish(frame, out: Path, spec, status, started, engine_text, total) -> None
     _write_json(manifest_path(out), doc)
 
 
+def read_json(path: Path) -> dict:
+    """A JSON object hbrake wrote (a sweep manifest, the calibration's summary), with its
+    ``version``: a file written before that key has only ``hbrake``, the same value under the
+    key's old name (:func:`hbrake.cli.version_fields`), and is read as if it had both."""
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    if "version" not in doc and "hbrake" in doc:
+        doc = {"version": doc["hbrake"], **doc}
+    return doc
+
+
 def load(path: str | Path) -> pd.DataFrame:
-    """A stored sweep table with its manifest as ``attrs["sweep"]`` (and ``attrs["manifest"]``)."""
+    """A stored sweep table with its manifest as ``attrs["sweep"]`` (and ``attrs["manifest"]``,
+    read by :func:`read_json`)."""
     path = Path(path)
     frame = read_table(path)
-    doc = json.loads(manifest_path(path).read_text(encoding="utf-8"))
+    doc = read_json(manifest_path(path))
     keys = ("scenario", "design", "n", "seed", "factors", "fixed", "engine", "rtol", "chunk")
     frame.attrs["sweep"] = {k: doc[k] for k in keys}
     frame.attrs["sweep"]["space"] = doc.get("space", "register")

@@ -267,9 +267,10 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
 
     assert cli.main(["run", "plug", "--set", "plug.R_ext=4", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    keys = ["hbrake", "scenario", "engine", "rtol", "solver", "inputs", "input_units", "overrides"]
-    assert list(doc) == [*keys, "metrics", "units"]
-    assert doc["hbrake"] == cli.version() and doc["scenario"] == "plug" and doc["engine"] == "scipy"
+    keys = ["version", "hbrake", "scenario", "engine", "rtol", "solver", "inputs", "input_units"]
+    assert list(doc) == [*keys, "overrides", "metrics", "units"]
+    assert doc["version"] == doc["hbrake"] == cli.version()
+    assert doc["scenario"] == "plug" and doc["engine"] == "scipy"
     assert doc["rtol"] == 1e-8 and doc["solver"] == "lsoda"
     assert doc["inputs"] == resolve("plug", {"plug.R_ext": "4"})
     assert doc["overrides"] == {"plug.R_ext": 4.0}
@@ -348,6 +349,138 @@ def test_params_shows_the_reason(capsys):
     assert "beside it (contrary): none" in out  # foc.regen_bound = none contradicts §3.3.1
 
 
+@pytest.mark.parametrize("scenario", ["plug", "hybrid"])
+def test_params_text_columns_never_collide(scenario, capsys):
+    """Issue 24: each column as wide as its longest cell and two spaces apart, so a long unit
+    (``pu of the break-even speed``) or choice list does not run into the next column; the
+    source, reason and sweep treatment follow on their own lines."""
+    from hbrake.scenarios import entries
+
+    assert cli.main(["params", scenario]) == 0
+    header, *lines = capsys.readouterr().out.splitlines()
+    assert header.split() == list(cli.PARAMS_COLUMNS)
+    rows = [line for line in lines if not line.startswith("    ")]
+    ent = entries(scenario)
+    assert len(rows) == len(ent) and len(lines) == 4 * len(ent)
+    v_end = header.index("value") + len("value")  # the value column is right-aligned
+    starts = [header.index(c) for c in ("unit", "kind", "allowed")]
+    for line, (name, e) in zip(rows, ent.items(), strict=True):
+        assert line[len(name) : len(name) + 2] == "  " and line[:v_end].split() == [name, str(e.value)], line
+        assert [line[s - 2 : s] for s in starts] == ["  "] * 3, line
+        assert (
+            line[starts[0] : starts[1]].rstrip() == e.unit and line[starts[1] : starts[2]].rstrip() == e.kind
+        )
+        assert line[starts[2] :] == e.allowed, line
+    below = [line.split(":", 1)[0].strip() for line in lines if line.startswith("    ")]
+    assert below == ["source", "reason", "sweep"] * len(ent)
+
+
+def test_params_json_every_input(capsys):
+    """Issue 24: ``params --json``: per input its value, unit, kind, allowed and plausible
+    ranges, source, reason and sweep treatment."""
+    from hbrake.scenarios import entries
+
+    assert cli.main(["params", "hybrid", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert list(doc) == ["version", "hbrake", "scenario", "inputs"] and doc["version"] == cli.version()
+    ent = entries("hybrid")
+    assert list(doc["inputs"]) == list(ent)
+    keys = ["value", "unit", "kind", "allowed", "plausible", "source", "reason", "sweep"]
+    for name, e in ent.items():
+        d = doc["inputs"][name]
+        assert list(d) == keys, name
+        assert (d["value"], d["unit"], d["kind"], d["source"], d["reason"]) == (
+            e.value,
+            e.unit,
+            e.kind,
+            e.source,
+            e.reason,
+        )
+        if e.choices:
+            assert d["allowed"] == {"choices": list(e.choices)}
+            assert d["plausible"]["choices"] == list(e.plausible_choices)
+        else:
+            assert d["allowed"] == {"low": e.low, "high": e.high}
+            assert (d["plausible"]["low"], d["plausible"]["high"]) == e.plausible_range
+        assert d["plausible"]["reason"] == e.plausible_reason
+        assert d["sweep"] == cli.sweep_treatment(e) and d["sweep"]["text"] == cli.sweep_text(e)
+    sweep = {name: d["sweep"] for name, d in doc["inputs"].items()}
+    assert sweep["foc.t_after"]["held"] == "window" and not sweep["foc.t_after"]["varied"]
+    assert sweep["foc.T_max"]["held"] == "thesis" and not sweep["foc.T_max"]["varied"]
+    assert sweep["foc.decel_cmd"] == {**sweep["foc.decel_cmd"], "varied": True, "held": None}
+    assert "none" in sweep["foc.regen_bound"]["contrary"]
+    assert sweep["foc.coupling"]["plausible_single"]
+
+
+# --- JSON conventions: a version key in every JSON hbrake writes (issue 24) ---------------
+
+
+def test_every_cli_json_names_the_version(compare_table, capsys):
+    """``run``, ``compare``, ``envelope`` and ``params`` open with ``version``; the old key
+    ``hbrake`` stays one release beside it."""
+    documents = {}
+    for argv in (
+        ["run", "plug", "--json"],
+        ["envelope", "plug", "--n", "2", "--json"],
+        ["params", "plug", "--json"],
+    ):
+        assert cli.main(argv) == 0
+        documents[argv[0]] = json.loads(capsys.readouterr().out)
+    documents["compare"] = json.loads(cli._dumps(cli.compare_document(compare_table)))
+    for command, doc in documents.items():
+        assert list(doc)[:2] == ["version", "hbrake"], command
+        assert doc["version"] == doc["hbrake"] == cli.version(), command
+
+
+def test_sweep_robustness_and_calibration_records_name_the_version(monkeypatch, tmp_path):
+    """The sweep manifest, the claims sweep's manifest and the calibration's summary (``make
+    sweeps``) open with ``version``, and read back with it."""
+    import pandas as pd
+
+    from hbrake import calibration, robustness, sweep
+
+    frame = pd.DataFrame({"status": ["ok", "failed"], "x": [1.0, 2.0]})
+    doc = sweep.manifest(frame, {}, "complete", "t0", "serial", 2, "parquet")
+    assert list(doc)[:2] == ["version", "hbrake"] and doc["version"] == doc["hbrake"] == cli.version()
+
+    monkeypatch.setattr(robustness.scenarios, "run", lambda s: None)
+    monkeypatch.setattr(robustness.thesis, "claims", lambda results: pd.DataFrame({"claim": ["c"]}))
+    robustness.write_claims(frame, tmp_path, {"seed": 1}, "t0")
+    stored = json.loads(sweep.manifest_path(tmp_path / robustness.CLAIMS_FILE).read_text())
+    assert list(stored)[:2] == ["version", "hbrake"] and stored["version"] == cli.version()
+    assert robustness.load_claims(tmp_path).attrs["manifest"]["version"] == cli.version()
+
+    summary = {"factors": [{"name": "a", "periodic": False}], "options": ["o"]}
+    points = pd.DataFrame({"o": ["x"], "a": [1.0]})
+    monkeypatch.setattr(calibration, "calibrate", lambda *a, **k: (dict(summary), points))
+    assert calibration.main(["--out", str(tmp_path)]) == 0
+    stored = json.loads((tmp_path / calibration.FILE).read_text())
+    assert list(stored)[:2] == ["version", "hbrake"] and stored["version"] == cli.version()
+    assert calibration.load(tmp_path)[0]["version"] == cli.version()
+
+
+def test_stored_files_with_the_old_key_read_with_a_version(tmp_path):
+    """The stored sweeps and calibration (``data/sweeps``) were written with ``hbrake`` only;
+    their readers give them a ``version`` (until ``make sweeps`` re-makes them)."""
+    from hbrake import calibration, robustness, sweep
+
+    old = {"hbrake": "0.0.9", "git": {"commit": "abc"}}
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    assert sweep.read_json(tmp_path / "old.json") == {"version": "0.0.9", **old}
+    new = {"version": "0.2.0", "git": {"commit": "abc"}}
+    (tmp_path / "new.json").write_text(json.dumps(new))
+    assert sweep.read_json(tmp_path / "new.json") == new
+
+    folder = robustness.SWEEPS_DIR
+    for name in ("morris_plug", "sobol_regen"):
+        manifest = sweep.load(folder / f"{name}.parquet").attrs["manifest"]
+        assert manifest["version"] == manifest.get("hbrake", manifest["version"]), name
+    manifest = robustness.load_claims().attrs["manifest"]
+    assert manifest["version"] == manifest.get("hbrake", manifest["version"])
+    summary = calibration.load()[0]
+    assert summary["version"] == summary.get("hbrake", summary["version"])
+
+
 # --- compare --json | --csv -------------------------------------------------------------
 
 
@@ -364,7 +497,7 @@ def test_compare_json_rows_and_verdicts(monkeypatch, compare_table, capsys):
     raw = capsys.readouterr().out
     assert "NaN" not in raw
     doc = json.loads(raw)
-    assert doc["hbrake"] == cli.version() and doc["columns"] == cli.COMPARE_COLUMNS
+    assert doc["version"] == doc["hbrake"] == cli.version() and doc["columns"] == cli.COMPARE_COLUMNS
     assert [r["id"] for r in doc["rows"]] == list(thesis_values().id)
     assert sum(doc["verdicts"].values()) == len(doc["rows"])
     assert doc["verdicts"]["reproduced"] == sum(r["verdict"] == "reproduced" for r in doc["rows"])
