@@ -89,12 +89,16 @@ sphinx:
     # Copied to the site's root: /favicon.ico for pages without an icon link (index.html).
     html_extra_path:
       - book/_extra
-    # book/_static/hbrake.css: the screen layout (tables fit the column, nothing scrolls the
-    # page sideways at 400 px) and the print layout used by `make pdf` and the browser's print.
+    # book/_static/hbrake.css: the screen layout (a table cell wraps between words only, a
+    # wide table scrolls in its own box, nothing scrolls the page sideways; on a phone a prose
+    # table is one block per row, labelled by hbrake.js) and the print layout used by
+    # `make pdf` and the browser's print.
     html_static_path:
       - book/_static
     html_css_files:
       - hbrake.css
+    html_js_files:
+      - hbrake.js
     bibtex_reference_style: author_year
     bibtex_default_style: authoryear
     # --- API reference (book/api.md) ---

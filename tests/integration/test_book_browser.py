@@ -8,10 +8,13 @@ so Selenium Manager never downloads anything). For each page:
 * every ``<img>`` has loaded (``naturalWidth > 0``);
 * once MathJax has finished, no raw TeX is left in the page's text and every element of
   class ``math`` holds a rendered ``mjx-container``, with no MathJax error node;
-* at 1280 px no table is wider than the box that holds it (nothing hidden behind an inner
-  scrollbar), and at 400 px nothing is drawn past the window outside a box that scrolls, so
-  the page itself never scrolls sideways, and glued numbers have the weight of the text
-  around them (layout: ``book/_static/hbrake.css``).
+* at 1280, 768 and 412 px no word of a table cell wraps inside itself (no identifier,
+  number or short word broken letter by letter; ``Range.getClientRects`` of each word on one
+  line), and nothing is drawn past the window outside a box that scrolls, so the page itself
+  never scrolls sideways (a wide table scrolls inside its own box); on a phone (412 px) the
+  intro's claims table is one block per claim; glued numbers have the weight of the text
+  around them (layout: ``book/_static/hbrake.css`` and ``hbrake.js``). The intro is kept as a
+  screenshot at each width under ``_build/test-artifacts/``.
 
 Without a build the tests skip locally, but fail when ``CI`` is set.
 """
@@ -37,7 +40,11 @@ CHROMEDRIVER = pathlib.Path("/usr/bin/chromedriver")
 SKIP_NAMES = {"genindex.html", "search.html", "py-modindex.html"}
 SKIP_DIRS = {"_static", "_sources", "_images", "_panels_static"}
 
-WIDE_PX, NARROW_PX = 1280, 400
+WIDE_PX = 1280
+WIDTHS_PX = (1280, 768, 412)
+"""The widths the layout is checked at: a laptop, a tablet, a phone (412 px, a Pixel's width)."""
+PHONE_PX = 412
+INTRO = "book/intro.html"
 PAGE_TIMEOUT_S = 60
 MATHJAX_TIMEOUT_S = 30
 
@@ -224,27 +231,10 @@ def test_page_renders_cleanly(page, base_url, driver):
     assert not problems, f"{page}:\n  " + "\n  ".join(problems)
 
 
-# Tables wider than the nearest box that clips or scrolls them (or than the article).
-_CUT_TABLES_JS = """
-const out = [];
-document.querySelectorAll("article table").forEach((t) => {
-  let box = t.parentElement;
-  while (box && box !== document.body && getComputedStyle(box).overflowX === "visible") {
-    box = box.parentElement;
-  }
-  if (!box || box === document.body) box = document.querySelector("article");
-  const width = t.getBoundingClientRect().width;
-  if (width > box.clientWidth + 1) {
-    out.push(`${Math.round(width)} px in ${box.clientWidth} px: ` + (t.innerText || "").slice(0, 60));
-  }
-});
-return out;
-"""
-
 # Elements drawn past the window's right edge that no scrolling box inside the window holds;
-# and the document's scroll width against the window's.
+# and the document's scroll width against the window's (without its scrollbar).
 _SIDEWAYS_JS = """
-const W = window.innerWidth;
+const W = document.documentElement.clientWidth;
 const out = [];
 for (const e of document.querySelectorAll("article *")) {
   if (e.getBoundingClientRect().right <= W + 1) continue;
@@ -262,6 +252,46 @@ for (const e of document.querySelectorAll("article *")) {
 return {scroll: document.documentElement.scrollWidth, window: W, out: out};
 """
 
+# Words of table cells that wrap inside themselves: a word (a run of non-spaces, cut after a
+# hyphen, dash or slash, where a line may break) whose text spans more than one line box
+# (Range.getClientRects of the word's characters at more than one height).
+_BROKEN_WORDS_JS = """
+const out = [];
+const words = /[^\\s\\-\\u2010-\\u2014\\/]+[\\-\\u2010-\\u2014\\/]?/g;
+for (const cell of document.querySelectorAll("article table td, article table th")) {
+  const walker = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
+  for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+    if (node.parentElement.closest("mjx-container")) continue;
+    for (const m of node.nodeValue.matchAll(words)) {
+      if (m[0].length < 2) continue;
+      const range = document.createRange();
+      range.setStart(node, m.index);
+      range.setEnd(node, m.index + m[0].length);
+      const lines = new Set(Array.from(range.getClientRects()).filter((r) => r.width > 0)
+                                 .map((r) => Math.round(r.top)));
+      if (lines.size > 1) out.push(m[0]);
+    }
+  }
+}
+return out;
+"""
+
+# The intro's claims table on a phone: one block per claim (its cells stacked, none beside
+# another), no wider than the article.
+_CLAIM_BLOCKS_JS = """
+const t = document.querySelector("article table");
+const art = document.querySelector("article").getBoundingClientRect();
+const bad = [];
+if (t.getBoundingClientRect().width > art.width + 1) bad.push("table wider than the article");
+for (const row of t.tBodies[0].rows) {
+  const cells = Array.from(row.cells).map((c) => c.getBoundingClientRect());
+  for (let i = 1; i < cells.length; i += 1) {
+    if (cells[i].top < cells[i - 1].bottom - 1) bad.push("cells side by side: " + row.cells[0].innerText);
+  }
+}
+return {rows: t.tBodies[0].rows.length, bad: bad.slice(0, 5)};
+"""
+
 # Glued numbers (myst-nb's span.pasted-text) set in another weight than their paragraph.
 _BOLD_GLUE_JS = """
 return Array.from(document.querySelectorAll("span.pasted-text"))
@@ -269,28 +299,61 @@ return Array.from(document.querySelectorAll("span.pasted-text"))
   .slice(0, 5).map((e) => e.textContent);
 """
 
+ARTIFACTS = ROOT / "_build" / "test-artifacts"
+"""Screenshots of the intro at each width (``intro-WIDTHpx.png``), for a reader to look at."""
+
+
+def _viewport(driver, width: int, height: int = 1000) -> None:
+    """Lay the page out for a viewport of ``width`` x ``height`` CSS px (CDP device metrics)."""
+    metrics = {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False}
+    driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", metrics)
+
+
+def _screenshot(driver, width: int, path: pathlib.Path) -> None:
+    """The whole page at ``width`` as PNG: the viewport made as tall as the document."""
+    import base64
+
+    height = driver.execute_script("return document.documentElement.scrollHeight")
+    _viewport(driver, width, height)
+    shot = driver.execute_cdp_cmd("Page.captureScreenshot", {"format": "png"})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(base64.b64decode(shot["data"]))
+    _viewport(driver, width)
+
 
 @pytest.mark.parametrize("page", PAGES or ["<no built book>"])
 def test_page_layout_fits(page, base_url, driver):
+    """At each of WIDTHS_PX: no table cell wraps inside a word, nothing scrolls the page
+    sideways (a wide table scrolls inside its own box); at 1280 px glued numbers have the
+    weight of their text; on a phone the intro's claims table is one block per claim. The
+    intro is kept as a screenshot at each width (ARTIFACTS)."""
     driver.get(base_url + page)
-    cut = driver.execute_script(_CUT_TABLES_JS)
-    bold = driver.execute_script(_BOLD_GLUE_JS)
-    driver.set_window_size(NARROW_PX, 1000)
-    try:
-        driver.get(base_url + page)
-        narrow = driver.execute_script(_SIDEWAYS_JS)
-    finally:
-        driver.set_window_size(WIDE_PX, 1000)
     problems = []
+    bold = driver.execute_script(_BOLD_GLUE_JS)
     if bold:
         problems.append(f"glued numbers not in the weight of their text: {bold}")
-    if cut:
-        problems.append(f"tables cut off at {WIDE_PX} px: {cut}")
-    if narrow["out"] or narrow["scroll"] > narrow["window"] + 1:
-        problems.append(
-            f"page scrolls sideways at {NARROW_PX} px ({narrow['scroll']} > {narrow['window']}): "
-            f"{narrow['out']}"
-        )
+    try:
+        for width in WIDTHS_PX:
+            _viewport(driver, width)
+            broken = driver.execute_script(_BROKEN_WORDS_JS)
+            if broken:
+                problems.append(
+                    f"{len(broken)} words of table cells wrapped inside at {width} px: {broken[:8]}"
+                )
+            sideways = driver.execute_script(_SIDEWAYS_JS)
+            if sideways["out"] or sideways["scroll"] > sideways["window"] + 1:
+                problems.append(
+                    f"page scrolls sideways at {width} px ({sideways['scroll']} > {sideways['window']}): "
+                    f"{sideways['out']}"
+                )
+            if page == INTRO:
+                if width == PHONE_PX:
+                    blocks = driver.execute_script(_CLAIM_BLOCKS_JS)
+                    if blocks["bad"] or not blocks["rows"]:
+                        problems.append(f"claims table not one block per claim at {width} px: {blocks}")
+                _screenshot(driver, width, ARTIFACTS / f"intro-{width}px.png")
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
     assert not problems, f"{page}:\n  " + "\n  ".join(problems)
 
 

@@ -358,7 +358,7 @@ def test_params_text_columns_never_collide(scenario, capsys):
 
     assert cli.main(["params", scenario]) == 0
     header, *lines = capsys.readouterr().out.splitlines()
-    assert header.split() == list(cli.PARAMS_COLUMNS)
+    assert header.split() == ["input", "value", "unit", "kind", "allowed"]
     rows = [line for line in lines if not line.startswith("    ")]
     ent = entries(scenario)
     assert len(rows) == len(ent) and len(lines) == 4 * len(ent)
