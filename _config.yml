@@ -102,11 +102,15 @@ sphinx:
     bibtex_reference_style: author_year
     bibtex_default_style: authoryear
     # --- API reference (book/api.md) ---
+    # no-value: a module constant or attribute is shown by its name, type and docstring,
+    # never by its value (a dict's repr ran to a paragraph, and the plot labels in
+    # hbrake.cli.PLOTS reached the page and the PDF as raw TeX); the value is in the source.
     autodoc_default_options:
       members: true
       undoc-members: true
       show-inheritance: true
       member-order: bysource
+      no-value: true
     autodoc_typehints: signature
     autodoc_class_signature: separated
     napoleon_google_docstring: false

@@ -410,3 +410,18 @@ def test_references_labelled_like_citations():
             assert text and labels[m["id"]].endswith(text), (page, text, labels[m["id"]])
             cited += 1
     assert cited > 0
+
+
+def test_api_page_shows_no_values():
+    """The API reference lists constants and attributes by name, type and docstring, never by
+    their value (autodoc's ``no-value``): ``hbrake.cli.PLOTS`` once printed a paragraph-long
+    repr with its plot labels in raw TeX."""
+    import re
+
+    if not PAGES:
+        _missing(f"no built book at {HTML} (run `make book` first)")
+    html = (HTML / "book" / "api.html").read_text(encoding="utf-8")
+    signatures = re.findall(r'<dt class="sig sig-object py" id="([^"]+)">(.*?)</dt>', html, re.S)
+    assert any(name == "hbrake.cli.PLOTS" for name, _ in signatures)
+    valued = [name for name, sig in signatures if '<span class="p"><span class="pre">=</span></span>' in sig]
+    assert not valued, valued[:10]

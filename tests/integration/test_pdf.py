@@ -21,7 +21,14 @@ pytestmark = pytest.mark.browser
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PDF = ROOT / "_build" / "pdf" / "hbrake.pdf"
 MAX_PAGES = 600
-RAW_TEX = re.compile(r"(?<!\\)\\(frac|begin|end|lambda|omega|mathrm|left|right|sqrt|cdot)\b|\$\$")
+RAW_TEX = re.compile(
+    r"\\+(frac|begin|end|lambda|omega|mathrm|left|right|sqrt|cdot|mathit|operatorname)\b"
+    r"|\$\$|\$[^$\s]{0,40}[\\_^][^$\s]{0,40}\$"
+)
+"""Unrendered TeX: a command with one backslash or, as in a Python repr, two
+(``$V_\\mathrm{batt}$`` printed as ``'$V_\\\\mathrm{batt}$'``), ``$$``, or an inline ``$...$``
+with a command, subscript or superscript in it (``"time $t$ (s)"``, a docstring's example of
+an axis label, is left alone)."""
 
 
 def _chapter_files() -> list[pathlib.Path]:
@@ -69,5 +76,9 @@ def test_chapter_title_printed(pages, stem):
 
 
 def test_no_raw_tex(pages):
+    """On every page, the API reference's included (where autodoc once printed the values of
+    module constants: ``hbrake.cli.PLOTS``'s axis labels as ``$V_\\mathrm{batt}$``)."""
+    api = [i for i, text in enumerate(pages) if "Every public module, class and function" in _flat(text)]
+    assert api, "the API reference (book/api.md) is not in the PDF's text"
     raw = [(i + 1, m.group(0)) for i, text in enumerate(pages) for m in RAW_TEX.finditer(text)]
     assert not raw, raw[:10]
