@@ -359,9 +359,9 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
     """The JSON object of ``hbrake run --json``.
 
     Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``engine``,
-    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``inputs`` (every resolved input,
-    ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the ``--set`` values as
-    parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
+    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``inputs``
+    (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the
+    ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
     :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
     convention or ``""``).
     """

@@ -66,6 +66,7 @@ __all__ = [
     "Progress",
     "run",
     "load",
+    "read_json",
     "morris",
     "sobol",
     "factors",
