@@ -735,6 +735,7 @@ def _epilog() -> str:
         "  hbrake run regen --json              # version, inputs, metrics and units as JSON",
         "  hbrake run hybrid --set hybrid.aux_supply=pack --csv hybrid.csv",
         "  hbrake params regen                  # every input --set can change, and why",
+        "  hbrake params regen --json           # the same as JSON (value, unit, ranges, sweep)",
         "  hbrake compare --csv compare.csv     # every thesis value vs ours",
         "  hbrake plot plug --quantity torque --out plug_torque.png",
         "  hbrake sweep plug --design lhs --n 64 --seed 1 --out plug.parquet",
