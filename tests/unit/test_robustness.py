@@ -10,9 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hbrake import assumptions, metrics, robustness, scenarios, sweep
+from hbrake import assumptions, metrics, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import factors, sample_table
 from hbrake._validate import DATA_DIR, DataFileError, ParameterError
+from hbrake.display import agreement, agreement_floor
 
 REG = DATA_DIR / "assumptions.toml"
 
@@ -202,17 +203,6 @@ def _point(row: pd.Series, frame: pd.DataFrame) -> dict:
     }
 
 
-RESIMULATE_RTOL = 1e-5
-"""Least relative tolerance of a re-simulated stored metric: the reference path's results move
-with the evaluation order of its right-hand side and the steps it takes (a peak of the plugged
-machine's transient by 1.1e-6 at rtol 1e-8); at least 100 times the sweep's own tolerance (a
-peak battery current of the claims sweep, at rtol 1e-6, moved 2.9e-5: the stored value is
-3.5e-5 from the converged one, the new 5.5e-6)."""
-RESIMULATE_FLOOR = 1e-9
-"""Least absolute floor, as a fraction of the largest stored value of the metric's unit in the
-row (round-off quantities, such as the coupling mismatch of ~1e-12 J, are compared to it); at
-least 10 times the sweep's tolerance of it: an energy difference of integrated ledger states
-carries their error, ~rtol times their size (2.84 J of energy to the battery moved 1.1e-3 J)."""
 SOLVER_WORK = ("rhs_evaluations",)
 """Metrics that count the solver's work, not results (they change with the Jacobian given)."""
 LEDGER_BOUND = 1e-6
@@ -222,7 +212,13 @@ the stored value), not repeat its digits."""
 
 def _same_metric(row: pd.Series, columns: list[str], col: str, new: float, rtol: float) -> bool:
     """Whether the re-simulated ``new`` matches the stored ``row[col]`` (``SCENARIO:`` prefix
-    allowed) of a sweep run at ``rtol``; the solver's work is not compared."""
+    allowed) of a sweep run at ``rtol``: within :func:`hbrake.display.agreement` relative, or
+    :func:`hbrake.display.agreement_floor` of the largest stored value of its unit in the row
+    (a difference of integrated states, such as 2.84 J of energy to the battery in a stop of
+    80 kJ, carries their error); the solver's work is not compared, the ledger's residual only
+    against its bound. Measured (the reference path traced, issue 21): a peak of the plugged
+    machine's transient moved 1.1e-6 at rtol 1e-8; a claims sweep's peak battery current 2.9e-5
+    at rtol 1e-6."""
     name = col.split(":")[-1]
     old = float(row[col])
     if name in SOLVER_WORK:
@@ -238,27 +234,45 @@ def _same_metric(row: pd.Series, columns: list[str], col: str, new: float, rtol:
     scale = max((v for v in values if math.isfinite(v)), default=0.0)
     if math.isnan(old) or math.isnan(new):
         return math.isnan(old) and math.isnan(new)
-    tol, floor = max(RESIMULATE_RTOL, 100.0 * rtol), max(RESIMULATE_FLOOR, 10.0 * rtol)
-    return math.isclose(new, old, rel_tol=tol, abs_tol=floor * scale)
+    return math.isclose(new, old, rel_tol=agreement(rtol), abs_tol=agreement_floor(rtol) * scale)
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
-def test_stored_claims_samples_resimulate():
-    """5 samples drawn with a fixed seed, re-run on the manifest's path: every metric column matches."""
+def _resimulated_claims(n: int) -> None:
+    """``n`` samples drawn with a fixed seed, re-run on the manifest's path: every metric within
+    :func:`_same_metric`; every claim; every verdict whose margin exceeds the agreement."""
     frame = robustness.load_claims()
     doc = frame.attrs["manifest"]
+    rel = agreement(doc["rtol"])
+    rows = thesis.thesis_values().set_index("id")
     ok = frame.index[frame.status == "ok"]
-    picks = np.random.default_rng(2026).choice(ok, 5, replace=False)
-    for i in picks:
+    for i in np.random.default_rng(2026).choice(ok, n, replace=False):
         row = frame.loc[i]
         new = robustness.evaluate(_point(row, frame), doc["engine"], doc["rtol"])
         assert new["status"] == "ok"
         for col in doc["metrics"]:
             same = _same_metric(row, doc["metrics"], col, float(new[col]), doc["rtol"])
             assert same, (i, col, row[col], new[col])
-        for col in [c for c in frame.columns if c.startswith(("claim:", "verdict:"))]:
+        for col in [c for c in frame.columns if c.startswith("claim:")]:
             assert new[col] == row[col], (i, col)
+        for col in [c for c in frame.columns if c.startswith("verdict:")]:
+            r = rows.loc[col.removeprefix("verdict:")]
+            ours = float(row[f"ours:{r.name}"])
+            tol = thesis.TOLERANCE[r.reading] if math.isnan(r.tolerance) else r.tolerance
+            if thesis.verdict_is_decided(r.reading, r.value, ours, tol, r.unit, rel):
+                assert new[col] == row[col], (i, col)
+
+
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_claims_sample_resimulates():
+    """The reduced check of make test: one sample."""
+    _resimulated_claims(1)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_claims_samples_resimulate():
+    """The full check of make test-all: five samples."""
+    _resimulated_claims(5)
 
 
 @pytest.mark.slow
