@@ -525,7 +525,7 @@ def large_table(top: pd.DataFrame) -> pd.DataFrame:
     show = show.rename(columns={"assumption": "entry"})
     for c in ("default", "low_value", "high_value", "span"):
         show[c] = show[c].map(lambda v: f"{N(v):.4g}")
-    show["relative_span"] = show["relative_span"].map(lambda v: f"{N(100.0 * v):.1f} %")
+    show["relative_span"] = show["relative_span"].map(lambda v: f"{text(100.0 * v, SPAN)} %")
     return show.set_index(["scenario", "metric", "rank"])
 
 
@@ -554,6 +554,9 @@ def study_values(tidy: pd.DataFrame) -> dict[str, float]:
     return out
 
 
+SPAN = Precision(sig=3)
+"""Spans and the deceleration scan's table: 3 digits (at 4, values lay within 2-4 measured
+spreads of a rounding boundary)."""
 CHANGE = Precision(sig=3, resolution=0.1)
 """Relative changes in percent (``_rel``): to 0.1 %; an input that does not move a metric moves it
 by round-off (~1e-5 %), which is shown as 0 (at 0.01 % one value, 4.745003 %, lay within its
@@ -911,7 +914,7 @@ def scan_table(scan: pd.DataFrame) -> pd.DataFrame:
         },
         names=[GUARD, "foc.decel_cmd (rad/s²)"],
     )
-    return table.map(lambda v: text(v, DERIVED, "decel_table"))
+    return table.map(lambda v: text(v, SPAN, "decel_table"))
 
 
 def torque_limited_deceleration(result: scenarios.Result) -> tuple[float, float, float]:

@@ -690,7 +690,9 @@ def magnetising_flux_pu(scenario: str, overrides: dict | None = None) -> pd.Data
 def _flux_values(key: str, flux: pd.DataFrame, t_brake: float) -> dict:
     brk = flux[flux.braking]
     at_brake = float(np.interp(t_brake, flux.time_s, flux.psi_m_pu))
-    return {f"{key}_psi_brake": at_brake, f"{key}_psi_max": float(brk.psi_m_pu.max())}
+    # the largest sample of the output grid, not a refined peak: 3 digits (its spread between
+    # floating-point environments reached 1e-5 relative)
+    return {f"{key}_psi_brake": at_brake, f"{key}_psi_max": (float(brk.psi_m_pu.max()), 3)}
 
 
 def _peak_aux_current(res) -> float:

@@ -113,13 +113,21 @@ def _margins() -> list[tuple[float, str]]:
     return sorted(out)
 
 
+MARGIN = 3.0
+"""Least distance of a shown number's raw value from a rounding boundary, in measured spreads: the
+spread is measured in two other environments than the stored one; a reader's CPU may move a value
+further (a margin, as the metrics' DISPLAY_MARGIN)."""
+
+
 def test_no_shown_number_lies_within_its_spread_of_a_rounding_boundary(capsys):
     margins = _margins()
-    close = [m for m in margins if m[0] <= 1.0]
+    close = [m for m in margins if m[0] <= MARGIN]
     with capsys.disabled():
         low, where = margins[0]
         print(f"\nsmallest margin to a rounding boundary, in measured spreads: {low:.3g} ({where})")
-    assert not close, f"{len(close)} shown numbers within their spread of a rounding boundary: {close[:8]}"
+    assert not close, (
+        f"{len(close)} shown numbers within {MARGIN} spreads of a rounding boundary: {close[:8]}"
+    )
 
 
 def test_metric_precision_covers_the_measured_spread():
