@@ -148,6 +148,22 @@ class LsodaSolution:
 EPS = float(np.finfo(float).eps)
 
 
+def _crossing(events, sol, i: int, t_old: float, t: float, g_old: float) -> float:
+    """The time in ``[t_old, t]`` at which event ``i`` falls through zero (``brentq`` on the
+    step's interpolant, ``xtol = rtol = 4 eps``, as ``solve_ivp``): its value at ``t_old`` is the
+    one the step started from, ``g_old`` ≥ 0 (the interpolant may put a state at the domain's
+    edge just outside it); a value that is not finite counts as negative."""
+    from scipy.optimize import brentq
+
+    def value(s: float) -> float:
+        if s == t_old:
+            return g_old
+        x = events(s, sol(s))[i]
+        return float(x) if np.isfinite(x) else -1.0
+
+    return brentq(value, t_old, t, xtol=4 * EPS, rtol=4 * EPS)
+
+
 def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, events) -> LsodaSolution:
     """scipy's LSODA stepped from ``t0`` to ``t1``, stopping at the first event falling through zero.
 
@@ -182,7 +198,6 @@ def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, eve
         The steps, the dense output and the outcome.
     """
     from scipy.integrate import LSODA
-    from scipy.optimize import brentq
 
     solver = LSODA(fun, t0, y0, t1, rtol=rtol, atol=atol, jac=jac)
     g = events(t0, y0)
@@ -198,13 +213,13 @@ def lsoda(fun, jac, t0: float, t1: float, y0: np.ndarray, rtol: float, atol, eve
         sol = solver.dense_output()
         pieces.append(sol)
         g_new = events(t, y)
-        falling = (g >= 0.0) & (g_new <= 0.0)
+        # A value that is not finite (the domain margin of a state outside the battery's domain)
+        # counts as fallen through zero: the crossing is searched between its last finite value
+        # and it, taking a non-finite value as negative.
+        falling = (g >= 0.0) & ~(g_new > 0.0)
         if falling.any():
             down = np.flatnonzero(falling)
-            roots = [
-                brentq(lambda s, i=i, sol=sol: events(s, sol(s))[i], t_old, t, xtol=4 * EPS, rtol=4 * EPS)
-                for i in down
-            ]
+            roots = [_crossing(events, sol, int(i), t_old, t, g[i]) for i in down]
             first = int(np.argmin(roots))
             fired, status, t = int(down[first]), 1, roots[first]
             y = sol(t)
@@ -412,25 +427,42 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
     """Raise :class:`~hbrake.drive.SimulationError` at the first accepted step outside the §2.4 limits.
 
     ``on_boundary``: the integration stopped where the domain event fired, so a state
-    within :data:`BOUNDARY` of a limit counts as outside.
+    within :data:`BOUNDARY` of a limit counts as outside, and if none is, the limit nearest
+    at the last state is the one left (the event fires where the traced margin stops being
+    finite, which on some BLAS kernels precedes the NumPy margin's zero by ~1e-6).
     """
     _, out = drive.evaluate(t, y)
     threshold = BOUNDARY if on_boundary else 0.0
+    nearest: tuple[float, int, str] | None = None
     for n in (1, 2):
         if getattr(drive, f"battery_{n}") is None:
             continue
-        margins = drive.battery_margins(out, y, n)
-        worst = np.min(np.vstack([np.broadcast_to(m, t.shape) for m in margins.values()]), axis=0)
-        bad = np.flatnonzero(worst < threshold)
+        margins = {k: np.broadcast_to(m, t.shape) for k, m in drive.battery_margins(out, y, n).items()}
+        # a margin that is not finite is outside (a terminal voltage of an undeliverable demand)
+        worst = np.fmin.reduce(np.vstack(list(margins.values())), axis=0)
+        # a step that is not finite is a failed solve, not a state (the compiled paths' last)
+        bad = np.flatnonzero(np.isfinite(t) & np.isfinite(y).all(axis=0) & ~(worst >= threshold))
+        last = {name: float(m[-1]) for name, m in margins.items() if np.isfinite(m[-1])}
+        if last and (nearest is None or min(last.values()) < nearest[0]):
+            nearest = (min(last.values()), n, min(last, key=last.__getitem__))
         if bad.size:
-            k = bad[0]
-            limit = min(margins, key=lambda name: np.broadcast_to(margins[name], t.shape)[k])
-            s = drive.part_state(f"battery_{n}", y)
-            raise SimulationError(
-                f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
-                f"{out[f'v_batt_{n}'][k]:.6g} V, i = {out[f'i_batt_{n}'][k]:.6g} A, "
-                f"it = {s.it[k]:.6g} Ah{_demand(drive, out, k)}; {state_text(drive, y[:, k])})"
-            )
+            _raise_limit(drive, t, y, out, n, int(bad[0]), margins)
+    if on_boundary and nearest is not None:
+        _, n, limit = nearest
+        _raise_limit(drive, t, y, out, n, t.size - 1, {limit: np.full(t.shape, -1.0)})
+
+
+def _raise_limit(drive: Drive, t, y, out: dict, n: int, k: int, margins: dict) -> None:
+    """Raise the :class:`~hbrake.drive.SimulationError` of battery ``n`` outside a limit at step ``k``:
+    the limit with the smallest finite margin there (``deliver`` where none is finite)."""
+    finite = {name: m[k] for name, m in margins.items() if np.isfinite(m[k])}
+    limit = min(finite, key=finite.__getitem__) if finite else "deliver"
+    s = drive.part_state(f"battery_{n}", y)
+    raise SimulationError(
+        f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
+        f"{out[f'v_batt_{n}'][k]:.6g} V, i = {out[f'i_batt_{n}'][k]:.6g} A, "
+        f"it = {s.it[k]:.6g} Ah{_demand(drive, out, k)}; {state_text(drive, y[:, k])})"
+    )
 
 
 def _demand(drive: Drive, out: dict, k: int) -> str:

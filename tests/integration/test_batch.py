@@ -119,7 +119,7 @@ def test_compiled_failure_names_the_reference_cause():
         run("regen", bad, engine="diffrax")
     assert same_message(str(comp.value), str(ref.value), agreement(DEFAULT_RTOL["scipy"]))
     words, _ = message_parts(str(comp.value))
-    assert "at t = # s: battery 1: the power demand exceeds" in words
+    assert "at t = # s: battery #: the power demand exceeds" in words
     # The first accepted step outside the domain: its time depends on the steps taken.
     t = float(re.search(r"at t = (\S+) s", str(comp.value)).group(1))
     assert t == pytest.approx(1.495, rel=1e-4)

@@ -48,13 +48,15 @@ def test_package_equals_the_derived_dq_model():
 
 def test_free_acceleration_uses_the_package_metric(tvi):
     fa = sm.free_acceleration(thesis_table_iii(), tvi)
+    # the values are glued as (value, significant digits) pairs: their first element
+    v = {k: x[0] if isinstance(x, tuple) else x for k, x in fa.values.items()}
     t99 = free_acceleration_metrics(t_end=1.0, v_qs=fa.cases["thesis"])["t_rated_speed_s"]
-    assert fa.values["fa_thesis_t99"] == pytest.approx(t99, rel=1e-3)
+    assert v["fa_thesis_t99"] == pytest.approx(t99, rel=1e-3)
     for key in fa.cases:
-        assert fa.values[f"fa_{key}_t95"] < fa.values[f"fa_{key}_t99"]
-        assert fa.values[f"fa_{key}_w_end"][0] == pytest.approx(fa.values["w_rmf"], rel=1e-4)
+        assert v[f"fa_{key}_t95"] < v[f"fa_{key}_t99"]
+        assert v[f"fa_{key}_w_end"] == pytest.approx(v["w_rmf"], rel=1e-4)
     # a larger inertia than the register's is needed for the thesis's 0.5 s reading
-    assert fa.values["fa_rated_J_need"] > thesis_table_iii().J
+    assert v["fa_rated_J_need"] > thesis_table_iii().J
 
 
 def test_corrected_charge_branch_raises_the_voltage(tvi):

@@ -23,7 +23,9 @@ def test_make_test_runs_in_the_other_environment():
     if fpenv.CALLER_ENV not in os.environ:
         return  # run by hand: nothing to check here; the next test still compares the two
     expected = fpenv.other(fpenv.caller())
+    xla = expected.pop("XLA_FLAGS")
     assert {k: os.environ.get(k) for k in expected} == expected
+    assert xla in os.environ["XLA_FLAGS"]  # hbrake.fast may add its own flag when imported
 
 
 def test_a_metric_moves_between_the_caller_and_the_other_environment():
@@ -41,3 +43,22 @@ def test_a_caller_core_type_is_never_reused():
 def test_xla_flags_of_the_caller_are_kept():
     flags = fpenv.other({"XLA_FLAGS": "--xla_cpu_use_fusion_emitters=false"})["XLA_FLAGS"]
     assert flags == f"--xla_cpu_use_fusion_emitters=false {fpenv.XLA_ISA}"
+
+
+def _kernels() -> list[str]:
+    """OpenBLAS core types this CPU can run (SkylakeX's kernels need AVX-512)."""
+    from numpy._core._multiarray_umath import __cpu_features__ as cpu
+
+    return ["Prescott", "Sandybridge", "Haswell"] + (["SkylakeX"] if cpu.get("AVX512F") else [])
+
+
+def test_a_domain_failure_names_its_cause_on_every_blas_kernel():
+    """An empty pack under the acceleration's demand: on some kernels the traced domain margin
+    stops being finite ~1e-6 before the NumPy margin's zero; the cause is named on every one
+    (found by make test's other environment: Sandybridge and SkylakeX gave an internal error)."""
+    cmd = [sys.executable, "-m", "hbrake", "run", "regen", "--set", "foc.soc0=1"]
+    for core in _kernels():
+        env = fpenv.caller() | {"OPENBLAS_CORETYPE": core}
+        done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        assert done.returncode == 1, (core, done.stderr)
+        assert "battery 1: the power demand exceeds what it can deliver" in done.stderr, (core, done.stderr)

@@ -102,7 +102,7 @@ def test_version_from_metadata_and_from_pyproject(monkeypatch):
     def not_installed(name):
         raise importlib.metadata.PackageNotFoundError(name)
 
-    monkeypatch.setattr(cli.importlib.metadata, "version", not_installed)
+    monkeypatch.setattr(importlib.metadata, "version", not_installed)
     assert cli.version() == PROJECT["version"]  # a checkout that is not installed
 
 
