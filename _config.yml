@@ -132,9 +132,9 @@ sphinx:
     # Anything else unresolved, e.g. a misspelt hbrake name, still fails the strict build.
     nitpick_ignore_regex:
       # third-party packages (their import names and usual aliases)
-      - [ "py:.*", "(numpy|np|pandas|pd|jax|jaxlib|jnp|scipy|matplotlib|mpl|plt|sympy|sp|dask|distributed|SALib|pyarrow|diffrax|optimistix|equinox|lineax|nbformat|IPython)(\\..*)?" ]
+      - [ "py:.*", "(numpy|np|pandas|pd|jax|jaxlib|jnp|scipy|matplotlib|mpl|plt|sympy|sp|dask|distributed|SALib|pyarrow|diffrax|optimistix|equinox|lineax|nbformat|IPython|casadi|pybammsolvers)(\\..*)?" ]
       # the standard library (no inventory without network either)
-      - [ "py:.*", "(collections|pathlib|types|typing|argparse|dataclasses|enum|functools|os|io|json|tomllib|numbers)(\\..*)?" ]
+      - [ "py:.*", "(collections|pathlib|types|typing|argparse|dataclasses|enum|functools|os|io|json|tomllib|numbers|_thread)(\\..*)?" ]
       # numpydoc's generic type words ("mapping of str to float", "sequence of (x, y)"),
       # which name no class
       - [ "py:class", "(mapping|sequence|iterable|callable|array_like|array-like|scalar|matrix|expression|expressions)" ]

@@ -35,22 +35,15 @@ LEDGER_ENV = "HBRAKE_DISPLAY_LEDGER"
 
 @dataclass(frozen=True)
 class Precision:
-    """The precision a number is shown at.
-
-    Attributes
-    ----------
-    sig : int
-        Significant digits (0: exact, shown as computed, e.g. a thesis value or a count).
-    resolution : float
-        Absolute resolution (0: none): no digit below it is shown, for values near zero and
-        differences of nearly equal numbers, whose relative spread is large.
-    bound : float
-        > 0: a round-off quantity, shown as ``< bound`` while its magnitude is below it.
-    """
+    """The precision a number is shown at."""
 
     sig: int = 4
+    """Significant digits (0: exact, shown as computed, e.g. a thesis value or a count)."""
     resolution: float = 0.0
+    """Absolute resolution (0: none): no digit below it is shown, for values near zero and
+    differences of nearly equal numbers, whose relative spread is large."""
     bound: float = 0.0
+    """> 0: a round-off quantity, shown as ``< bound`` while its magnitude is below it."""
 
     def step(self, x: float) -> float:
         """The rounding step at ``x`` (0: exact).

@@ -18,11 +18,11 @@ def precision(sig: int | Precision | None) -> Precision:
 
     Parameters
     ----------
-    sig : int, Precision or None
+    sig : int, hbrake.display.Precision or None
 
     Returns
     -------
-    Precision
+    hbrake.display.Precision
     """
     if sig is None:
         return DERIVED
@@ -35,7 +35,7 @@ def rounded(x: float, sig: int | Precision | None = None, key: str = "") -> floa
     Parameters
     ----------
     x : float
-    sig : int, Precision or None, optional
+    sig : int, hbrake.display.Precision or None, optional
     key : str, optional
         What it is, for the display ledger.
 
@@ -55,7 +55,7 @@ def gl(name: str, x: float, sig: int | Precision | None = None) -> None:
         Glue name.
     x : float
         The value.
-    sig : int, Precision or None, optional
+    sig : int, hbrake.display.Precision or None, optional
         Significant digits, a :class:`~hbrake.display.Precision` (a round-off one glues its
         bound's text), or None: :data:`~hbrake.display.DERIVED`.
     """

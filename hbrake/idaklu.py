@@ -282,7 +282,7 @@ def solve(drive: Drive, y0: np.ndarray, t0: float, t1: float, crossings, rtol: f
         The start state.
     t0, t1 : float
         The interval (s).
-    crossings : sequence of (str, int, float)
+    crossings : sequence
         ``(name, state index, level)`` of each terminal crossing (falling through the level).
     rtol : float
         Relative tolerance.

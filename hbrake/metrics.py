@@ -466,7 +466,7 @@ def precision_text(p: Precision) -> str:
 
     Parameters
     ----------
-    p : Precision
+    p : hbrake.display.Precision
 
     Returns
     -------
@@ -494,7 +494,7 @@ def precision(name: str, rtol: float = REFERENCE_RTOL) -> Precision:
 
     Returns
     -------
-    Precision
+    hbrake.display.Precision
     """
     p = BY_NAME[name].display
     if rtol > REFERENCE_RTOL and p.sig > LOOSE_SIG:
@@ -526,7 +526,7 @@ def precision_table(spread_dir) -> pd.DataFrame:
 
     Parameters
     ----------
-    spread_dir : path-like
+    spread_dir : str or pathlib.Path
         The folder of ``metrics_<engine>.csv`` (``data/spread/``, made by ``benchmarks/spread.py``).
 
     Returns

@@ -246,7 +246,7 @@ def precision_of(name: str, comparison: pd.DataFrame) -> Precision:
 
     Returns
     -------
-    Precision
+    hbrake.display.Precision
     """
     pre, _, rid = name.partition("_")
     metric = dict(zip(comparison.id, comparison.metric, strict=True)).get(rid, "")

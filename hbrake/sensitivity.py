@@ -573,7 +573,7 @@ def precision_of(name: str) -> Precision:
 
     Returns
     -------
-    Precision
+    hbrake.display.Precision
     """
     return CHANGE if name.endswith("_rel") else DERIVED
 

@@ -85,7 +85,7 @@ two workers)."""
 
 def chunk_size(samples: int) -> int:
     """Samples per task of a sweep of ``samples``: :data:`CHUNK`, or fewer so that there are
-    at least :data:`MIN_TASKS` tasks (a function of the sample count only).
+    at least ``MIN_TASKS`` tasks (a function of the sample count only).
 
     Parameters
     ----------

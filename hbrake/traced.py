@@ -89,7 +89,7 @@ def traced(drive: Drive) -> tuple[Functions, np.ndarray]:
 
     Returns
     -------
-    tuple of (Functions, numpy.ndarray)
+    tuple
         The functions and ``p``, the drive's numbers.
     """
     leaves, structure = tree.flatten(drive)

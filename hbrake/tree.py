@@ -44,7 +44,7 @@ def flatten(obj: Any) -> tuple[list[float], Any]:
 
     Returns
     -------
-    tuple of (list of float, object)
+    tuple
         The leaves and the structure (equal structures trace to the same functions).
     """
     leaves: list[float] = []
