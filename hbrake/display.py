@@ -93,12 +93,13 @@ def _record(key: str, x: float, shown: str, step: float, p: Precision) -> None:
 
 
 def _sig_text(x: float, sig: int) -> str:
-    """``sig`` significant digits: positional for 1e-3 <= |x| < 1e6 (trailing zeros dropped),
-    else in exponent form."""
+    """``sig`` significant digits: positional for 1e-3 <= |x| < 1e6 (trailing zeros kept: 5.80 at
+    3 digits, not 5.8), else in exponent form."""
     if x == 0.0:
         return "0"
     if 1e-3 <= abs(x) < 1e6:
-        return np.format_float_positional(x, precision=sig, unique=False, fractional=False, trim="-")
+        text = np.format_float_positional(x, precision=sig, unique=False, fractional=False, trim="k")
+        return text.rstrip(".")
     return f"{x:.{sig - 1}e}"
 
 

@@ -31,15 +31,22 @@ from fpenv import other  # noqa: E402
 from strip_execution_metadata import ledger  # noqa: E402
 
 
-def environments() -> dict[str, dict[str, str]]:
-    """Name -> variables set on top of the caller's environment: ``make test``'s, and a third
-    OpenBLAS core type."""
-    test_env = other()
+def environments() -> dict[str, dict[str, str | None]]:
+    """Name -> variables set on top of the caller's environment (``None``: unset): ``make
+    test``'s, a third OpenBLAS core type, and OpenBLAS's own choice for this CPU where the
+    caller names a core type."""
+    test_env: dict[str, str | None] = dict(other())
     third = "Sandybridge" if test_env["OPENBLAS_CORETYPE"] != "Sandybridge" else "Prescott"
-    return {
-        "make test (tests/fpenv.py)": test_env,
-        f"OPENBLAS_CORETYPE={third}": {"OPENBLAS_CORETYPE": third},
-    }
+    out = {"make test (tests/fpenv.py)": test_env, f"OPENBLAS_CORETYPE={third}": {"OPENBLAS_CORETYPE": third}}
+    if os.environ.get("OPENBLAS_CORETYPE"):
+        out["OPENBLAS_CORETYPE unset (this CPU's own kernels)"] = {"OPENBLAS_CORETYPE": None}
+    return out
+
+
+def _with(extra: dict[str, str | None]) -> dict[str, str]:
+    """The caller's environment with ``extra`` set (``None``: removed)."""
+    env = {k: v for k, v in os.environ.items() if not (k in extra and extra[k] is None)}
+    return env | {k: v for k, v in extra.items() if v is not None}
 
 
 def stored(path: pathlib.Path) -> list:
@@ -60,7 +67,7 @@ def main(argv: list[str]) -> None:
         with tempfile.TemporaryDirectory() as tmp:
             led, out = pathlib.Path(tmp, "ledgers"), pathlib.Path(tmp, "out")
             cmd = [sys.executable, str(HERE / "execute.py"), "--ledgers", str(led), "--out", str(out)]
-            subprocess.run(cmd + [str(nb) for nb in a.notebooks], env=os.environ | extra, check=True)
+            subprocess.run(cmd + [str(nb) for nb in a.notebooks], env=_with(extra), check=True)
             for nb in a.notebooks:
                 rows, mine = base[nb.stem], ledger(led / f"{nb.stem}.jsonl")
                 if [r[0] for r in rows] != [r[0] for r in mine]:

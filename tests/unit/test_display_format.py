@@ -13,6 +13,7 @@ from hbrake.display import DERIVED, EXACT, Number, Precision, formatted, margin,
 
 def test_significant_digits_and_their_step():
     assert text(-371.32178) == "-371.3" and text(-371.32120) == "-371.3"
+    assert text(5.80283, Precision(sig=3)) == "5.80" and text(0.1) == "0.1000" and text(-36266.5) == "-36270"
     assert value(68.27454903951788) == 68.27
     assert DERIVED.step(-371.3) == pytest.approx(0.1) and DERIVED.step(0.02517) == pytest.approx(1e-5)
 
