@@ -411,7 +411,10 @@ def failed(tidy: pd.DataFrame) -> pd.DataFrame:
 def _fmt(v: float, d: float) -> str:
     if not math.isfinite(v):
         return "failed"
-    rel = f" ({N(100.0 * (v - d) / abs(d)):+.1f} %)" if d != 0 else ""
+    if d == 0:
+        return f"{N(v):.4g}"
+    change = text(100.0 * (v - d) / abs(d), CHANGE)  # to 0.1 %, 3 digits (a change of 3,180 %)
+    rel = f" ({'' if change.startswith('-') else '+'}{change} %)"
     return f"{N(v):.4g}{rel}"
 
 

@@ -72,7 +72,7 @@ def test_sig():
     assert report.sig(-531.27) == "-531.3"
     assert report.sig(1234567.0) == "1.235e+06"
     assert report.sig(0.0001234) == "1.234e-04"
-    assert report.sig(0.1) == "0.1"
+    assert report.sig(0.1) == "0.1000"  # its significant digits, trailing zeros kept
 
 
 def test_distance_and_closer():
