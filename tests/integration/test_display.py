@@ -152,3 +152,19 @@ def test_metric_precision_covers_the_measured_spread():
             step = metrics.precision(m.name, DEFAULT_RTOL[engine]).step(min(values))
             spread = float(table.loc[m.name, "spread_abs"])
             assert step >= metrics.DISPLAY_MARGIN * spread or spread == 0.0, (engine, m.name, step, spread)
+
+
+@pytest.mark.parametrize("engine", ["scipy", "idaklu"])
+def test_cli_text_shows_each_metric_at_its_display_precision(engine, capsys):
+    """``hbrake run``'s text: every metric through :func:`hbrake.metrics.text` at the run's rtol
+    (the JSON of the same run keeps full precision)."""
+    from hbrake import cli
+
+    assert cli.main(["run", "plug", "--engine", engine, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert cli.main(["run", "plug", "--engine", engine]) == 0
+    lines = capsys.readouterr().out.splitlines()[1:]
+    shown = dict(line.split(None, 1) for line in lines)
+    for name, x in doc["metrics"].items():
+        expected = "null" if x is None else metrics.text(name, x, doc["rtol"])
+        assert shown[name] == expected, (name, shown[name], expected)
