@@ -249,10 +249,10 @@ def _dumps(document: dict) -> str:
     return json.dumps(_finite(document), allow_nan=False)
 
 
-def metric_text(name: str, value: Any, rtol: float = 1e-8) -> str:
-    """A metric in text output, at its display precision for a run at ``rtol``
-    (:func:`hbrake.metrics.precision`); a missing value (NaN, an infinity, None) prints ``null``,
-    as in JSON."""
+def metric_text(name: str, value: Any, rtol: float | None = None) -> str:
+    """A metric in text output, at its display precision for a run at ``rtol`` (default: the
+    reference path's; :func:`hbrake.metrics.precision`); a missing value (NaN, an infinity,
+    None) prints ``null``, as in JSON."""
     from hbrake.metrics import text
 
     value = _finite(value)
@@ -652,18 +652,15 @@ def _cmd_envelope(args) -> int:
 def _envelope_text(summary, key: str) -> str:
     """The envelope's summary as text: each metric at its display precision, the input's values
     as given (they are inputs)."""
-    from hbrake.display import EXACT
-
-    rows = []
-    for metric, row in summary.iterrows():
-        rows.append(
-            {
-                c: (_shown(EXACT)(v) if c.endswith(f"at {key}") else metric_text(str(metric), v))
-                for c, v in row.items()
-            }
-        )
     import pandas as pd
 
+    from hbrake.display import EXACT
+
+    given = _shown(EXACT)
+    rows = [
+        {c: given(v) if c.endswith(f"at {key}") else metric_text(str(metric), v) for c, v in row.items()}
+        for metric, row in summary.iterrows()
+    ]
     return pd.DataFrame(rows, index=summary.index).to_string()
 
 

@@ -73,13 +73,17 @@ ROUND_OFF = Precision(sig=1, bound=1e-6)
 """A round-off quantity (relative energy residual): only its bound is shown."""
 
 
+def _decimals(step: float) -> int:
+    """Decimals of a resolution ``step`` (a power of ten: 0.1 -> 1)."""
+    return max(0, -math.floor(math.log10(step) + 1e-9))
+
+
 def _round(x: float, p: Precision) -> tuple[float, float]:
     step = p.step(x)
     if step == 0.0:
         return x, 0.0
     if p.resolution and step == p.resolution:
-        decimals = max(0, -math.floor(math.log10(step) + 1e-9))
-        return round(x, decimals) + 0.0, step
+        return round(x, _decimals(step)) + 0.0, step
     return float(f"{x:.{p.sig}g}") + 0.0, step
 
 
@@ -112,8 +116,7 @@ def _text(x: float, p: Precision) -> tuple[str, float]:
     if step == 0.0:
         return f"{int(x)}" if x == int(x) and abs(x) < 1e16 else repr(x), 0.0
     if p.resolution and step == p.resolution:
-        decimals = max(0, -math.floor(math.log10(step) + 1e-9))
-        return f"{r:.{decimals}f}", step
+        return f"{r:.{_decimals(step)}f}", step
     return _sig_text(r, p.sig), step
 
 
@@ -229,7 +232,7 @@ def margin(raw: float, step: float, spread: float) -> float:
     """
     if step == 0.0:
         return math.inf
-    distance = abs(abs(raw / step - math.floor(raw / step)) - 0.5) * step
+    distance = abs(raw / step - math.floor(raw / step) - 0.5) * step
     return math.inf if spread == 0.0 else distance / spread
 
 
@@ -297,7 +300,7 @@ def frame(table, spec: str = "", p: Precision = DERIVED):
     """
 
     def cell(x):
-        if isinstance(x, float) and not isinstance(x, bool):
+        if isinstance(x, float):
             return formatted(x, spec) if spec else text(x, p)
         return x
 

@@ -29,23 +29,6 @@ def precision(sig: int | Precision | None) -> Precision:
     return sig if isinstance(sig, Precision) else Precision(sig=sig)
 
 
-def rounded(x: float, sig: int | Precision | None = None, key: str = "") -> float:
-    """``x`` as a plain float at the precision of ``sig`` (see :func:`precision`).
-
-    Parameters
-    ----------
-    x : float
-    sig : int, hbrake.display.Precision or None, optional
-    key : str, optional
-        What it is, for the display ledger.
-
-    Returns
-    -------
-    float
-    """
-    return value(x, precision(sig), key)
-
-
 def gl(name: str, x: float, sig: int | Precision | None = None) -> None:
     """Glue ``x`` as ``name`` at the precision of ``sig``, without displaying it.
 

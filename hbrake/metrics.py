@@ -34,8 +34,6 @@ both engines, each at its default tolerance): a shown value then changes on anot
 a probability of at most 2 / 20 (it must lie within the spread of a rounding boundary); the
 reference path's metrics have ≥ 300 (``data/spread/``), and the book's shown numbers are
 checked one by one (``tests/integration/test_display.py``)."""
-REFERENCE_RTOL = 1e-8
-"""The tolerance the display precisions are chosen for (the reference path's default)."""
 LOOSE_SIG = 3
 """Significant digits at most of a run at a looser tolerance (the compiled path's 1e-6 agrees
 with the reference within 0.1 %, three digits; its results move up to 8e-5 between machines)."""
@@ -482,27 +480,31 @@ def precision_text(p: Precision) -> str:
     return ", ".join(words)
 
 
-def precision(name: str, rtol: float = REFERENCE_RTOL) -> Precision:
-    """The display precision of the metric ``name`` in a run at tolerance ``rtol``: the registry's,
-    with at most :data:`LOOSE_SIG` digits when ``rtol`` is looser than the reference's.
+def precision(name: str, rtol: float | None = None) -> Precision:
+    """The display precision of the metric ``name`` in a run at tolerance ``rtol``: the registry's
+    (chosen for the reference path's default tolerance), with at most :data:`LOOSE_SIG` digits
+    when ``rtol`` is looser than that.
 
     Parameters
     ----------
     name : str
         A metric of :data:`REGISTRY`.
     rtol : float, optional
+        The run's tolerance (default: the reference path's).
 
     Returns
     -------
     hbrake.display.Precision
     """
+    from hbrake.simulate import DEFAULT_RTOL
+
     p = BY_NAME[name].display
-    if rtol > REFERENCE_RTOL and p.sig > LOOSE_SIG:
+    if rtol is not None and rtol > DEFAULT_RTOL["scipy"] and p.sig > LOOSE_SIG:
         return dataclasses.replace(p, sig=LOOSE_SIG)
     return p
 
 
-def text(name: str, x: float, rtol: float = REFERENCE_RTOL) -> str:
+def text(name: str, x: float, rtol: float | None = None) -> str:
     """The metric ``name``'s value ``x`` as text at its display precision (:func:`precision`).
 
     Parameters
@@ -511,7 +513,7 @@ def text(name: str, x: float, rtol: float = REFERENCE_RTOL) -> str:
         A metric of :data:`REGISTRY`.
     x : float
     rtol : float, optional
-        The run's tolerance.
+        The run's tolerance (default: the reference path's).
 
     Returns
     -------
@@ -542,7 +544,9 @@ def precision_table(spread_dir) -> pd.DataFrame:
     out = pd.DataFrame(
         {"shown at": {m.name: precision_text(m.display) for m in REGISTRY if m.fn is not None}}
     )
-    for engine in ("scipy", "diffrax", "idaklu"):
+    from hbrake.simulate import ENGINES
+
+    for engine in ENGINES:
         path = Path(spread_dir) / f"metrics_{engine}.csv"
         if path.is_file():
             t = pd.read_csv(path, index_col="metric", keep_default_na=False)

@@ -433,7 +433,7 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
     """
     _, out = drive.evaluate(t, y)
     threshold = BOUNDARY if on_boundary else 0.0
-    nearest: tuple[float, int, str] | None = None
+    nearest: tuple[float, int, str] | None = None  # the smallest finite margin at the last state
     for n in (1, 2):
         if getattr(drive, f"battery_{n}") is None:
             continue
@@ -442,21 +442,23 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
         worst = np.fmin.reduce(np.vstack(list(margins.values())), axis=0)
         # a step that is not finite is a failed solve, not a state (the compiled paths' last)
         bad = np.flatnonzero(np.isfinite(t) & np.isfinite(y).all(axis=0) & ~(worst >= threshold))
-        last = {name: float(m[-1]) for name, m in margins.items() if np.isfinite(m[-1])}
-        if last and (nearest is None or min(last.values()) < nearest[0]):
-            nearest = (min(last.values()), n, min(last, key=last.__getitem__))
         if bad.size:
-            _raise_limit(drive, t, y, out, n, int(bad[0]), margins)
+            _raise_limit(drive, t, y, out, n, int(bad[0]), _limit_at(margins, int(bad[0])))
+        if np.isfinite(worst[-1]) and (nearest is None or worst[-1] < nearest[0]):
+            nearest = (float(worst[-1]), n, _limit_at(margins, t.size - 1))
     if on_boundary and nearest is not None:
-        _, n, limit = nearest
-        _raise_limit(drive, t, y, out, n, t.size - 1, {limit: np.full(t.shape, -1.0)})
+        _raise_limit(drive, t, y, out, nearest[1], t.size - 1, nearest[2])
 
 
-def _raise_limit(drive: Drive, t, y, out: dict, n: int, k: int, margins: dict) -> None:
-    """Raise the :class:`~hbrake.drive.SimulationError` of battery ``n`` outside a limit at step ``k``:
-    the limit with the smallest finite margin there (``deliver`` where none is finite)."""
+def _limit_at(margins: dict, k: int) -> str:
+    """The limit with the smallest finite margin at step ``k`` (``deliver`` where none is finite:
+    the terminal voltage of an undeliverable demand)."""
     finite = {name: m[k] for name, m in margins.items() if np.isfinite(m[k])}
-    limit = min(finite, key=finite.__getitem__) if finite else "deliver"
+    return min(finite, key=finite.__getitem__) if finite else "deliver"
+
+
+def _raise_limit(drive: Drive, t, y, out: dict, n: int, k: int, limit: str) -> None:
+    """Raise the :class:`~hbrake.drive.SimulationError` of battery ``n`` outside ``limit`` at step ``k``."""
     s = drive.part_state(f"battery_{n}", y)
     raise SimulationError(
         f"at t = {t[k]:.6g} s: battery {n}: {LIMITS[limit]} (V = "
