@@ -78,7 +78,7 @@ lint: $(VENV)/.installed
 # the browser check of the HTML. The tests and nbval run on both cores (pytest-xdist; nbval with
 # --dist loadfile, so that a notebook's cells stay in one kernel) and in another floating-point
 # environment than the one that stored the outputs (tests/fpenv.py: another OpenBLAS core type,
-# numpy's SIMD dispatch and XLA's instruction set limited). Measured times: README.md.
+# numpy's SIMD dispatch limited). Measured times: README.md.
 PYTEST_FAST = $(FPENV) $(PY) -m pytest -n $(JOBS) --durations=15 -p no:cacheprovider
 FPENV = $(PY) tests/fpenv.py exec --
 JOBS ?= 2
@@ -89,7 +89,6 @@ test: $(VENV)/.installed system-deps
 	echo "== [0/4] lint and types (make lint)"; \
 	$(MAKE) --no-print-directory lint; \
 	echo "== [1/4] tests that are not slow, and nbval of every notebook (tests/fpenv.py's environment)"; \
-	$(FPENV) $(PY) tests/prime_cache.py; \
 	$(PYTEST_FAST) -m "not slow and not browser" tests/ $(NBVAL) $(NOTEBOOKS); \
 	echo "== [2/4] strict book build"; \
 	$(JB_BUILD); \
@@ -128,7 +127,6 @@ notebooks: $(VENV)/.installed
 spread: $(VENV)/.installed
 	$(PY) book/_ext/spread.py --out data/spread/notebooks.json $(NOTEBOOKS)
 	$(PY) benchmarks/spread.py --engine scipy --out data/spread
-	$(PY) benchmarks/spread.py --engine diffrax --out data/spread
 	$(PY) benchmarks/spread.py --engine idaklu --out data/spread
 
 benchmark: $(VENV)/.installed

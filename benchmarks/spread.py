@@ -7,7 +7,7 @@ largest spread over the variants: absolute, and relative to the value's magnitud
 ``--out DIR`` it writes ``DIR/metrics_<engine>.csv``, which the book's metrics page and the
 display test read (``data/spread/``).
 
-    .venv/bin/python benchmarks/spread.py [--engine scipy|diffrax] [--out data/spread]
+    .venv/bin/python benchmarks/spread.py [--engine scipy|idaklu] [--out data/spread]
 """
 
 from __future__ import annotations
@@ -26,6 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from fpenv import other  # noqa: E402
+
+from hbrake.simulate import ENGINES  # noqa: E402
 
 CORE_TYPES = ("Haswell", "Sandybridge", "Prescott")
 
@@ -81,7 +83,7 @@ def measure(engine: str) -> pd.DataFrame:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--engine", default="scipy")
+    ap.add_argument("--engine", default="scipy", choices=ENGINES)
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--out", type=Path)
     a = ap.parse_args()

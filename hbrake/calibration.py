@@ -58,6 +58,7 @@ from hbrake._sweep_design import Factor
 from hbrake._validate import exit_with
 from hbrake.display import Number as N
 from hbrake.display import formatted, frame
+from hbrake.simulate import ENGINES
 
 SHARE_OF_MAX = 0.1
 """Morris μ*, as a share of the largest for the metric, from which an input is fitted."""
@@ -80,10 +81,10 @@ FAILED = 100.0
 """Residual of every row at a point where a scenario fails (far outside every tolerance)."""
 PRIOR_SD = 1.0 / math.sqrt(12.0)
 """Standard deviation of a uniform input over its plausible range, in units of the range."""
-ENGINE = "diffrax"
-"""Engine of the calibration's runs: the compiled path, about three times faster on hybrid
-here than the reference and within 0.1 % of it (the stored claims samples it starts from are
-the reference's)."""
+ENGINE = "idaklu"
+"""Engine of the calibration's runs: the compiled engine (SUNDIALS IDA on generated C), several
+times faster than the reference and within 0.1 % of it (the stored claims samples it starts
+from are the reference's)."""
 FILE = "calibration.json"
 POINTS = "calibration_points.parquet"
 
@@ -304,7 +305,7 @@ def _fits(pb: Problem, tasks: list[Task], workers: int, log: list[dict]) -> list
     if workers == 0:
         done = [_task(a) for a in args]
     else:
-        # spawn, not fork: the compiled engine's JAX runtime is multithreaded
+        # spawn, not fork: a child forked while native libraries hold threads (OpenBLAS's) may hang
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             done = list(pool.map(_task, args))
     for _, flog in done:
@@ -466,7 +467,7 @@ def calibrate(
 
 
 def solvers(engine: str) -> dict[str, str]:
-    """The solver each scenario's runs use on ``engine`` (the compiled path's ``auto``)."""
+    """The solver each scenario's runs use on ``engine``."""
     return {s: scenarios.solver_name(s, engine) for s in robustness.SCENARIO_ORDER}
 
 
@@ -663,7 +664,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m hbrake.calibration", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=robustness.SWEEPS_DIR)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--engine", default=ENGINE, choices=("scipy", "diffrax"))
+    ap.add_argument("--engine", default=ENGINE, choices=ENGINES)
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     summary, points = calibrate(a.out, a.workers, engine=a.engine)

@@ -839,9 +839,9 @@ def parser() -> argparse.ArgumentParser:
         "--engine",
         choices=ENGINES,
         default="scipy",
-        help="scipy (the reference, default; rtol 1e-8), diffrax (compiled, rtol 1e-6; the first "
-        "run compiles, later ones read the disk cache) or idaklu (SUNDIALS IDA on generated C, rtol "
-        "1e-6; compiled once per drive structure, cached on disk)",
+        help=f"scipy (the reference, default; rtol {DEFAULT_RTOL['scipy']:g}) or idaklu (compiled: "
+        f"SUNDIALS IDA on generated C, rtol {DEFAULT_RTOL['idaklu']:g}; compiled once per drive "
+        "structure, cached on disk)",
     )
     r.set_defaults(func=_cmd_run)
     q = sub.add_parser(
@@ -981,8 +981,8 @@ def _sweep_parser(sub, scen: str) -> None:
         "--engine",
         choices=ENGINES,
         default="scipy",
-        help="scipy (the reference, default; rtol 1e-8), diffrax (compiled, rtol 1e-6; each task's "
-        "samples solved together) or idaklu (SUNDIALS IDA on generated C, rtol 1e-6)",
+        help=f"scipy (the reference, default; rtol {DEFAULT_RTOL['scipy']:g}) or idaklu (compiled: "
+        f"SUNDIALS IDA on generated C, rtol {DEFAULT_RTOL['idaklu']:g})",
     )
     w.set_defaults(func=_cmd_sweep)
 

@@ -9,8 +9,8 @@ Every component is a frozen dataclass of parameters with
 The methods are pure functions of their arguments, written once for every array
 namespace (:mod:`hbrake.xp`): limits are ``where``/``clip`` expressions, nothing raises
 and nothing branches on a state, so that the same code is evaluated on floats, traced by
-JAX (:mod:`hbrake.fast`) and by CasADi (:mod:`hbrake.traced`: the reference path's
-right-hand side) and evaluated on NumPy arrays over the whole output grid.
+CasADi (:mod:`hbrake.traced`: the right-hand side of the reference path and of the IDAKLU
+engine) and evaluated on NumPy arrays over the whole output grid.
 Domain limits (battery voltage and charge) are *outputs* here and are checked on accepted
 steps by the integration (:mod:`hbrake.drive`), never inside a right-hand side.
 

@@ -11,9 +11,12 @@ segment of one structure. The ODE ``y' = f(t, y)`` is handed to IDA in its resid
 * ``rhs_alg(t, y, p)`` = f; ``jac_times_cjmass(t, y, p, cj)`` = ∂f/∂y − cj I (sparse);
   ``jac_action(t, y, p, v)`` = (∂f/∂y) v; ``mass_action(v)`` = v;
 * ``events(t, y, p)``: :data:`MAX_CROSSINGS` crossing slots ``s·y − level`` (``s`` a
-  one-hot selector, an unused slot ``0·y + 1``) and the drive's domain margin. IDA has no
+  one-hot selector, an unused slot ``0·y + 1``) and the drive's domain margin less its
+  level (0, or :data:`ZERO_START` below it for a margin that starts at zero). IDA has no
   root direction: it stops at the first zero of any event, right only while every event
-  starts non-negative and fires falling, as hbrake's do (:func:`solve` asserts it).
+  starts non-negative and fires falling, as hbrake's do (:func:`solve` asserts it); and it
+  reports an event that is zero at the start as fired there (measured: plug at SOC 100 %,
+  where the charge margin starts at 0 and grows), hence the margin's level.
 
 The functions are generated as C, compiled by the system C compiler (:data:`CFLAGS`: no
 ``-march=native``, no fused multiply-adds, so that results depend on the CPU no more than
@@ -52,6 +55,11 @@ CFLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR", Path.home() / ".cache" / "hbrake")) / "idaklu"
 """Compiled functions, one shared library per generated source (``HBRAKE_CACHE_DIR`` sets the
 parent folder)."""
+ZERO_START = 1e-12
+"""How far below zero the domain event fires when the domain margin starts at exactly zero
+(a full battery): IDA would report it fired at the start; the margin is relative, so this is
+far inside :data:`hbrake.simulate.BOUNDARY`, where the accepted steps' check counts a state as
+outside."""
 ROOT_RETURN = 2
 """IDA's flag of a solve that stopped at an event (negative: a failure)."""
 OPTIONS: dict[str, Any] = {
@@ -146,13 +154,14 @@ def _expressions(structure: Any, n_leaves: int) -> tuple[dict, int, int]:
     n = drive.layout.size
     sel = ca.SX.sym("sel", n, MAX_CROSSINGS)
     levels = ca.SX.sym("levels", MAX_CROSSINGS)
-    P = ca.vertcat(p, ca.vec(sel), levels)
+    margin_level = ca.SX.sym("margin_level")
+    P = ca.vertcat(p, ca.vec(sel), levels, margin_level)
     t, y, cj, v = ca.SX.sym("t"), ca.SX.sym("y", n), ca.SX.sym("cj"), ca.SX.sym("v", n)
     ys = [y[i] for i in range(n)]
     f = drive.evaluate(t, ys, outputs=False)[0]
     J = ca.jacobian(f, y)
     crossings = [ca.dot(sel[:, k], y) - levels[k] for k in range(MAX_CROSSINGS)]
-    events = ca.vertcat(*crossings, drive.domain_margin(t, ys))
+    events = ca.vertcat(*crossings, drive.domain_margin(t, ys) - margin_level)
     return (
         {
             "rhs_alg": ([t, y, P], f),
@@ -302,12 +311,15 @@ def solve(drive: Drive, y0: np.ndarray, t0: float, t1: float, crossings, rtol: f
     levels = np.full(MAX_CROSSINGS, -1.0)  # an unused slot: 0 - (-1) = 1, never zero
     for k, (_, index, level) in enumerate(crossings):
         sel[index, k], levels[k] = 1.0, level
-    p = np.concatenate([leaves, sel.ravel(order="F"), levels])
+    p = np.concatenate([leaves, sel.ravel(order="F"), levels, [0.0]])
     y0 = np.asarray(y0, float)
     g0 = np.asarray(s.events(t0, y0, p)).ravel()
-    # IDA stops at any zero: an event is right only if it starts non-negative (a zero one is
-    # inactive until it leaves zero) and fires falling.
+    # IDA stops at any zero: an event is right only if it starts non-negative and fires
+    # falling; one that starts at zero would fire at once (a crossing at its level does not
+    # reach here: the phase ends without a segment).
     assert (g0 >= 0.0).all(), f"an event starts negative: {g0}"
+    if g0[-1] == 0.0:
+        p[-1] = -ZERO_START
     yp0 = np.asarray(s.rates(t0, y0, p)).ravel()
     with s.lock:
         sol = s.group.solve(np.array([t0, t1]), np.array([]), y0[None], yp0[None], p[None])[0]

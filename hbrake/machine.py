@@ -396,7 +396,7 @@ def saturation_factor(kappa, b):
     flux linkages (see :class:`SaturableDqModel`). The start ``(1 + κ)^(−1/(b+1))`` lies
     above the root (``h(x0) ≥ 0``) and ``h`` is increasing and convex on ``x > 0``, so the
     iterates fall monotonically onto the root and stay positive; every operation is smooth
-    in ``κ ≥ 0`` (also at ``κ = 0``, where ``x = 1``), for floats, NumPy and JAX alike.
+    in ``κ ≥ 0`` (also at ``κ = 0``, where ``x = 1``), for floats, NumPy and CasADi alike.
 
     Parameters
     ----------

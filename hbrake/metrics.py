@@ -35,8 +35,8 @@ a probability of at most 2 / 20 (it must lie within the spread of a rounding bou
 reference path's metrics have ≥ 300 (``data/spread/``), and the book's shown numbers are
 checked one by one (``tests/integration/test_display.py``)."""
 LOOSE_SIG = 3
-"""Significant digits at most of a run at a looser tolerance (the compiled path's 1e-6 agrees
-with the reference within 0.1 %, three digits; its results move up to 8e-5 between machines)."""
+"""Significant digits at most of a run at a looser tolerance (the compiled engine at its 2e-7
+agrees with the reference within 0.1 %, three digits)."""
 VOLTAGE = Precision(sig=6)
 """Battery voltages: the rises while braking are a few volts on 460 V (spread ~1e-9 relative)."""
 SOC = Precision(sig=7)
@@ -409,7 +409,7 @@ REGISTRY: tuple[Metric, ...] = (
     Metric(
         "rhs_evaluations",
         "-",
-        "solver work: right-hand-side evaluations (scipy) or accepted steps (diffrax)",
+        "solver work: right-hand-side evaluations (scipy) or accepted steps (idaklu)",
         fn=lambda v: v.evaluations,
         kind="numerics",
         display=EXACT,

@@ -711,15 +711,25 @@ def takeover_state(segs: list[Segment]) -> tuple[float, np.ndarray] | None:
     return None if seg is None else (float(seg.t[0]), seg.y[:, 0])
 
 
-def solver_name(scenario: str, engine: str, parameters: dict | None = None, solver: str = "auto") -> str:
-    """The solver a run of ``scenario`` uses: ``lsoda`` on ``scipy``, ``ida`` on ``idaklu``; on
-    ``diffrax``, ``solver`` or the choice :func:`hbrake.fast.solver_for` makes for ``auto``
-    (``parameters``: the resolved inputs, default the register's)."""
-    if engine != "diffrax":
-        return "ida" if engine == "idaklu" else "lsoda"
-    from hbrake import fast
+def solver_name(scenario: str, engine: str, parameters: dict | None = None) -> str:
+    """The solver a run of ``scenario`` uses: ``lsoda`` on ``scipy``, ``ida`` on ``idaklu``
+    (``scenario`` and ``parameters``, the resolved inputs, do not change it).
 
-    return fast.solver_for(build(scenario, resolve(scenario) if parameters is None else parameters), solver)
+    Parameters
+    ----------
+    scenario : str
+        ``plug``, ``regen`` or ``hybrid``.
+    engine : str
+        One of :data:`hbrake.simulate.ENGINES`.
+    parameters : dict, optional
+        The resolved inputs.
+
+    Returns
+    -------
+    str
+        The solver's name.
+    """
+    return "ida" if engine == "idaklu" else "lsoda"
 
 
 def run(
@@ -728,32 +738,23 @@ def run(
     *,
     rtol: float | None = None,
     engine: str = "scipy",
-    solver: str = "auto",
 ) -> Result:
     """Run ``scenario`` (``plug``, ``regen`` or ``hybrid``) with ``overrides`` applied.
 
-    ``engine``: ``scipy`` (LSODA, the reference) or ``diffrax`` (compiled, with ``solver``:
-    ``auto`` — Rodas5P with the FOC main machine, Tsit5 for the plug drive — or a name of
-    :data:`hbrake.fast.SOLVERS`, optionally with the suffix ``-pid``); ``rtol``: relative
-    tolerance, in (0, 1e-3] (default: the engine's :data:`~hbrake.simulate.DEFAULT_RTOL`).
+    ``engine``: ``scipy`` (LSODA, the reference) or ``idaklu`` (SUNDIALS IDA on generated C,
+    the compiled engine); ``rtol``: relative tolerance, in (0, 1e-3] (default: the engine's
+    :data:`~hbrake.simulate.DEFAULT_RTOL`).
     """
     if engine not in ENGINES:
         raise ParameterError(f"engine = {engine!r} is not allowed: one of {', '.join(ENGINES)}")
     rtol = number("rtol", DEFAULT_RTOL[engine] if rtol is None else rtol, 0.0, 1e-3, low_open=True)
-    if engine == "diffrax" and solver != "auto":
-        from hbrake.fast import SOLVERS
-
-        if solver.removesuffix("-pid") not in SOLVERS:
-            raise ParameterError(
-                f"solver = {solver!r} is not allowed: auto or one of {', '.join(SOLVERS)} (optionally -pid)"
-            )
     v = resolve(scenario, overrides)
     drive = build(scenario, v)
     prefix = "plug" if scenario == "plug" else "foc"
     soc0 = v[f"{prefix}.soc0"] / 100.0
     y0 = plug_initial_state(drive, soc0) if scenario == "plug" else foc_initial_state(drive, soc0)
     phases, kinks = plan(scenario, drive, v)
-    segs = simulate(drive, y0, phases, kinks, rtol, engine, solver)
+    segs = simulate(drive, y0, phases, kinks, rtol, engine)
     t_brake, t_stop = v[f"{prefix}.t_brake"], float(segs[-1].t[-1])
     t, Y, sig, aux_on, n_before, which = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]

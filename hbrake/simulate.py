@@ -281,38 +281,6 @@ def _scipy_segment(
     return Segment(phase, drive, sol.t, sol.y, sol.dense, fired, sol.nfev)
 
 
-def _compiled_segment(
-    phase: Phase,
-    drive: Drive,
-    y0,
-    t0: float,
-    t1: float,
-    crossings: Sequence[tuple[str, int, float]],
-    rtol: float,
-    solver: str,
-) -> Segment:
-    import diffrax
-
-    from hbrake import fast
-
-    t, y, dense, fired, steps, result = fast.segment(drive, y0, t0, t1, crossings, rtol, solver)
-    ends = np.array([t0, t])
-    if fired == "domain":
-        check_domain(drive, ends[1:], y[:, None], on_boundary=True)
-    if result not in (diffrax.RESULTS.successful, diffrax.RESULTS.event_occurred):
-        check_domain(drive, ends[1:], y[:, None])
-        # No physical cause at the end state (it is not finite, say): the reference path from the
-        # segment's start names the cause (it raises), or the compiled failure is reported.
-        _scipy_segment(phase, drive, y0, t0, t1, crossings, DEFAULT_RTOL["scipy"])
-        reason = str(result).split(". ")[0].strip().rstrip(".")
-        start = state_text(drive, np.asarray(y0))
-        raise SimulationError(
-            f"compiled solver failed between t = {t0:.6g} and {t1:.6g} s ({start}): {reason}; "
-            "the reference engine (--engine scipy) runs this segment"
-        )
-    return Segment(phase, drive, ends, np.column_stack([y0, y]), dense, fired, steps)
-
-
 class HermiteDense:
     """Cubic Hermite interpolation through a solver's steps (their states and derivatives).
 
@@ -440,7 +408,7 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
         margins = {k: np.broadcast_to(m, t.shape) for k, m in drive.battery_margins(out, y, n).items()}
         # a margin that is not finite is outside (a terminal voltage of an undeliverable demand)
         worst = np.fmin.reduce(np.vstack(list(margins.values())), axis=0)
-        # a step that is not finite is a failed solve, not a state (the compiled paths' last)
+        # a step that is not finite is a failed solve, not a state (a compiled solve's last)
         bad = np.flatnonzero(np.isfinite(t) & np.isfinite(y).all(axis=0) & ~(worst >= threshold))
         if bad.size:
             _raise_limit(drive, t, y, out, n, int(bad[0]), _limit_at(margins, int(bad[0])))
@@ -482,11 +450,11 @@ def _demand(drive: Drive, out: dict, k: int) -> str:
     )
 
 
-ENGINES = ("scipy", "diffrax", "idaklu")
+ENGINES = ("scipy", "idaklu")
 """``scipy``: scipy's LSODA on the traced right-hand side and Jacobian (:mod:`hbrake.traced`;
-the reference); ``diffrax``: the compiled path (:mod:`hbrake.fast`); ``idaklu``: SUNDIALS
-IDA + KLU on the traced functions as generated C (:mod:`hbrake.idaklu`)."""
-DEFAULT_RTOL = {"scipy": 1e-8, "diffrax": 1e-6, "idaklu": 2e-7}
+the reference); ``idaklu``: the compiled engine, SUNDIALS IDA + KLU on the traced functions
+as generated C (:mod:`hbrake.idaklu`)."""
+DEFAULT_RTOL = {"scipy": 1e-8, "idaklu": 2e-7}
 """Relative tolerance of each engine when none is given: where halving it moves no result
 metric by more than 0.1 % (benchmarks/run.py, column "at rtol/2"); on ``idaklu`` also where
 the energy ledger closes to 1e-6 on every variant (at 1e-6 two hybrid variants left 1.6e-6
@@ -500,7 +468,6 @@ def simulate(
     kinks: Sequence[float],
     rtol: float,
     engine: str = "scipy",
-    solver: str = "auto",
 ) -> list[Segment]:
     """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``."""
     by_name = {p.name: p for p in phases}
@@ -528,10 +495,8 @@ def simulate(
             seg = _instant(phase, drive, y, t, t_next, None)
         elif engine == "scipy":
             seg = _scipy_segment(phase, drive, y, t, t_next, crossings, rtol)
-        elif engine == "idaklu":
-            seg = _idaklu_segment(phase, drive, y, t, t_next, crossings, rtol)
         else:
-            seg = _compiled_segment(phase, drive, y, t, t_next, crossings, rtol, solver)
+            seg = _idaklu_segment(phase, drive, y, t, t_next, crossings, rtol)
         segments.append(seg)
         t, y = float(seg.t[-1]), seg.y[:, -1]
         fired = seg.fired or ("t_end" if t >= phase.t_end else None)

@@ -677,7 +677,7 @@ def magnetising_flux_pu(scenario: str, overrides: dict | None = None) -> pd.Data
     phases, kinks = sc.plan(scenario, drive, v)
     rows = []
     t_brake = v[f"{prefix}.t_brake"]
-    for seg in simulate(drive, y0, phases, kinks, 1e-8, "scipy", "auto"):
+    for seg in simulate(drive, y0, phases, kinks, 1e-8, "scipy"):
         aux = seg.drive.aux
         assert aux is not None
         F = seg.drive.part_state("aux", seg.y)

@@ -164,8 +164,8 @@ def run_chunk(
     fixed : dict
         The ``--set`` inputs, applied to every sample.
     engine : str
-        Passed to :func:`hbrake.scenarios.run`, with ``rtol``; on ``diffrax`` the chunk's
-        samples are solved together (``_run_batched``).
+        Passed to :func:`hbrake.scenarios.run`, with ``rtol``: each sample runs on its own, so
+        that a row does not depend on the chunk it is in.
 
     Returns
     -------
@@ -173,8 +173,6 @@ def run_chunk(
         Per sample: ``sample``, ``status``, ``cause``, the metrics, ``wall_s``, ``worker``.
     """
     worker = _worker_name()
-    if engine == "diffrax":
-        return _run_batched(scenario, samples, fixed, rtol, worker)
     out = []
     for k, inputs in samples:
         start = time.perf_counter()
@@ -190,42 +188,6 @@ def _row(result) -> dict:
     return {"status": STATUS_OK, "cause": "", **result.metrics}
 
 
-def _run_batched(scenario: str, samples: list[tuple[int, dict]], fixed: dict, rtol: float, worker: str):
-    """A chunk on the compiled path: the samples whose drives share a structure (the same
-    discrete settings) are solved together (:func:`hbrake.fast.run_batch`, padded to a power
-    of two members: a few compiled sizes serve every group), a sample alone is run as
-    ``run(..., engine="diffrax")``. A sample's ``wall_s`` is the time its grouping took (for
-    the chunk's first sample, the imports too) plus its group's wall time over its size: the
-    chunk's wall times add up to the time the chunk took. Each structure is compiled once per
-    process (and cached on disk), so a sweep over many option combinations pays a compilation
-    for each.
-
-    The groups depend only on the chunk's samples, so the table does not depend on the
-    number of workers.
-    """
-    start = time.perf_counter()
-    import jax
-
-    from hbrake import fast
-
-    groups: dict[Any, list[tuple[int, dict]]] = {}
-    rows, walls = {}, {}
-    for k, inputs in samples:
-        try:
-            drive = scenarios.build(scenario, scenarios.resolve(scenario, {**fixed, **inputs}))
-        except Exception as exc:  # noqa: BLE001 - a bad sample is a failed row
-            rows[k] = _row(exc)
-        else:
-            groups.setdefault(jax.tree_util.tree_structure(fast.device(drive)), []).append((k, inputs))
-        walls[k], start = time.perf_counter() - start, time.perf_counter()
-    for group in groups.values():
-        results = _batch(scenario, [{**fixed, **inputs} for _, inputs in group], rtol)
-        share, start = (time.perf_counter() - start) / len(group), time.perf_counter()
-        for (k, _), r in zip(group, results, strict=True):
-            rows[k], walls[k] = _row(r), walls[k] + share
-    return [{"sample": k, **rows[k], "wall_s": walls[k], "worker": worker} for k, _ in samples]
-
-
 def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
     """``run()`` of one sample, or the exception that ended it (a failed sample is a row with
     its cause, never a lost sweep)."""
@@ -233,20 +195,6 @@ def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
         return scenarios.run(scenario, inputs, rtol=rtol, engine=engine)
     except Exception as exc:  # noqa: BLE001 - returned, becomes the row's cause
         return exc
-
-
-def _batch(scenario: str, members: list[dict], rtol: float) -> list:
-    """:func:`hbrake.fast.run_batch` of ``members``, padded to a power of two (one member: an
-    unbatched ``run()``)."""
-    from hbrake import fast
-
-    if len(members) == 1:
-        return [_run_one(scenario, members[0], rtol, "diffrax")]
-    size = 1 << (len(members) - 1).bit_length()
-    try:
-        return fast.run_batch(scenario, members, rtol=rtol, chunk=size)
-    except ValueError:  # the drives' structures parted on the way: each on its own
-        return [_run_one(scenario, m, rtol, "diffrax") for m in members]
 
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
@@ -496,11 +444,11 @@ def dask_setup(worker) -> None:
     (``preload=["hbrake.sweep"]`` in :func:`local_cluster`; it also imports this module there,
     before the first task): the process, all its threads, is pinned to one CPU, ``name``
     modulo the CPUs it may use (Linux; elsewhere, or for a worker not named by a number,
-    nothing). Why: XLA's CPU client sizes its thread pool by the CPUs the process may use and
-    hands a compiled solve's work between those threads, which spin while they wait; two
-    unpinned worker processes on 2 cores then took 157 ms a hybrid sample (batched), one pinned
-    worker 97 ms (measured, 80 samples). The scipy path is not changed by it (1.20 s a sample
-    pinned or not, measured)."""
+    nothing). Why: measured with the compiled engine of the time (JAX, whose CPU client sized
+    its thread pool by the CPUs the process may use; removed since), two unpinned worker
+    processes on 2 cores took 157 ms a hybrid sample, one pinned worker 97 ms (80 samples). The
+    scipy path is not changed by it (1.20 s a sample pinned or not, measured); IDAKLU runs one
+    thread (``num_threads`` 1) and was not measured unpinned."""
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_setaffinity") else []
     if not cpus or not isinstance(worker.name, int):
         return
@@ -524,9 +472,9 @@ its workers), for CPU-bound tasks that hold little data, on a machine the sweep 
   10 ms, for the dashboard) is off: measured on 160 hybrid samples on 2 workers, the time a
   sample takes fell from 1.265 to 1.182 s (serial: 1.120 s);
 * Dask's ``MALLOC_TRIM_THRESHOLD_=65536`` (glibc returns freed memory to the system at once,
-  for workers that hold data) is not set: a compiled hybrid sample on 2 warm pinned workers
-  took 113.5 ms with it, 107 ms without (a plain pinned process: 97 ms without, 108 ms with
-  it); the scipy path is not changed by it;
+  for workers that hold data) is not set: a compiled hybrid sample (on JAX, since removed) on
+  2 warm pinned workers took 113.5 ms with it, 107 ms without (a plain pinned process: 97 ms
+  without, 108 ms with it); the scipy path is not changed by it;
 * the event loops' tick (20 ms by default; it measures how long a loop was blocked), the
   system monitor (500 ms) and the memory monitor (100 ms) run less often: an idle 2-worker
   cluster took 3.65 % of a core in this process and 1.8 % in each worker, now 1.0 % and
@@ -657,8 +605,7 @@ def run(
         Complete the partial sweep whose journal is beside ``out``.
     engine, rtol
         Passed to :func:`hbrake.scenarios.run` (``rtol`` default: the engine's
-        :data:`~hbrake.simulate.DEFAULT_RTOL`); on ``diffrax`` each chunk's samples are
-        solved together (:func:`hbrake.fast.run_batch`).
+        :data:`~hbrake.simulate.DEFAULT_RTOL`).
     chunk : int, optional
         Samples per task (default :func:`chunk_size` of the sample count; recorded in the
         manifest and the journal, so that ``resume`` cuts the same chunks).

@@ -1,12 +1,11 @@
-"""The drive as a structure and a vector of numbers (no JAX): what a traced function takes.
+"""The drive as a structure and a vector of numbers: what a traced function takes.
 
 A drive (:class:`hbrake.drive.Drive`) is a tree of frozen dataclasses and a few
 ``__slots__`` classes of numbers (the dq model of eqs 2.33–2.50, the battery model of eqs
 2.51–2.53). :func:`flatten` splits it into its *structure* — the classes, the discrete
 settings listed in each class's ``STATIC`` and which parts are present — and its *leaves*,
 the numbers, in a fixed order; :func:`unflatten` builds the same tree back from any leaves
-(for instance symbols, to trace the equations once per structure). The JAX path registers
-the same classes as pytrees (:mod:`hbrake.fast`) from :data:`SLOTS`.
+(for instance symbols, to trace the equations once per structure).
 """
 
 from __future__ import annotations

@@ -249,7 +249,7 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
     ``smooth=True`` (the simulation's form) multiplies by ``tanh(V_x / V_EPS)``: zero at
     standstill, odd in ``V_x``. ``smooth=False`` is eq. 2.18 as printed (for V_x > 0).
     ``V_x`` must be a finite number whose load is finite (checked at no cost for floats: this
-    is on the simulation's right-hand side); NumPy and JAX arrays are the caller's to check.
+    is on the simulation's right-hand side); NumPy arrays and CasADi symbols are the caller's to check.
     """
     if not (type(V_x) is float or isinstance(V_x, np.ndarray) or traced(V_x)):
         instance("p", p, VehicleParameters)

@@ -1,4 +1,4 @@
-"""The array namespace of the model equations: plain floats, NumPy, JAX or CasADi.
+"""The array namespace of the model equations: plain floats, NumPy or CasADi.
 
 Every equation of the package is written once, with ``xp = namespace(*args)`` for the
 few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
@@ -7,7 +7,6 @@ few operations that are not plain arithmetic (``where``, ``clip``, ``minimum``,
 * plain Python floats (:data:`FLOATS`, the ``math`` module: single evaluations, such as
   the start states' root searches, several times faster than NumPy scalars),
 * NumPy arrays (the output grid evaluated at once, the book's checks),
-* JAX arrays and tracers (the compiled path, :mod:`hbrake.fast`),
 * CasADi symbols (:data:`CASADI`: the components traced once into CasADi functions,
   :mod:`hbrake.traced`, for the reference path's right-hand side and the IDAKLU engine).
 
@@ -79,8 +78,8 @@ CASADI = _CasadiNamespace()
 
 
 def namespace(*xs: object) -> Any:
-    """``jax.numpy`` if any of ``xs`` is a JAX array or tracer, :data:`CASADI` if any is a
-    CasADi symbol, ``numpy`` if any is a NumPy array (or NumPy scalar), else :data:`FLOATS`.
+    """:data:`CASADI` if any of ``xs`` is a CasADi symbol, ``numpy`` if any is a NumPy array
+    (or NumPy scalar), else :data:`FLOATS`.
 
     Parameters
     ----------
@@ -97,19 +96,14 @@ def namespace(*xs: object) -> Any:
         t = type(x)
         if t is float or t is int or t is bool:
             continue
-        module = t.__module__
-        if module.startswith("jax"):
-            import jax.numpy as jnp
-
-            return jnp
-        if module.startswith("casadi"):
+        if t.__module__.startswith("casadi"):
             return CASADI
         found = np
     return found
 
 
 def traced(x: object) -> bool:
-    """True for a JAX array or tracer or a CasADi symbol (whose value may be unknown).
+    """True for a CasADi symbol (whose value may be unknown).
 
     Parameters
     ----------
@@ -119,4 +113,4 @@ def traced(x: object) -> bool:
     -------
     bool
     """
-    return type(x).__module__.startswith(("jax", "casadi"))
+    return type(x).__module__.startswith("casadi")

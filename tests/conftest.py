@@ -62,14 +62,13 @@ def same_message(a: str, b: str, rel: float) -> bool:
 _cache: dict = {}
 
 
-COMPILED_RTOL = {"diffrax": 1e-6, "idaklu": DEFAULT_RTOL["idaklu"]}
-"""Tolerance of the compiled-engine cases ``SCENARIO@diffrax`` and ``SCENARIO@idaklu``."""
+COMPILED_RTOL = {"idaklu": DEFAULT_RTOL["idaklu"]}
+"""Tolerance of the compiled-engine cases ``SCENARIO@idaklu``."""
 
 
 def simulated(variant: str):
-    """The result of ``variant`` (a name of :data:`VARIANTS`, or ``NAME@ENGINE``, ENGINE
-    ``diffrax`` or ``idaklu``: a scenario's defaults or a variant on a compiled engine),
-    simulated once per session."""
+    """The result of ``variant`` (a name of :data:`VARIANTS`, or ``NAME@idaklu``: a scenario's
+    defaults or a variant on the compiled engine), simulated once per session."""
     if variant not in _cache:
         if "@" in variant:
             base, engine = variant.split("@")
@@ -90,45 +89,3 @@ def results():
 def baseline_runs():
     """The cases of the metrics baseline."""
     return {name: simulated(name) for name in BASELINE_CASES}
-
-
-# --- what the compiled path costs the test run ------------------------------------------
-
-_COMPILE_EVENTS = {
-    "/jax/core/compile/jaxpr_trace_duration": "tracing",
-    "/jax/core/compile/jaxpr_to_mlir_module_duration": "lowering",
-    "/jax/core/compile/backend_compile_duration": "compiling or loading from the disk cache",
-}
-_compile_seconds = dict.fromkeys(_COMPILE_EVENTS.values(), 0.0)
-
-
-def pytest_configure(config):
-    """Sum the JAX compilation stages of this process (reported at the end of the run)."""
-    import jax.monitoring
-
-    def listen(event: str, duration: float, **kwargs) -> None:
-        if event in _COMPILE_EVENTS:
-            _compile_seconds[_COMPILE_EVENTS[event]] += duration
-
-    jax.monitoring.register_event_duration_secs_listener(listen)
-
-
-def pytest_sessionfinish(session):
-    """Under pytest-xdist, a worker hands its compilation times to the controller."""
-    if hasattr(session.config, "workeroutput"):
-        session.config.workeroutput["jax_compile"] = dict(_compile_seconds)
-
-
-def pytest_testnodedown(node, error):
-    """The controller adds up its workers' compilation times (pytest-xdist's hook)."""
-    for name, s in getattr(node, "workeroutput", {}).get("jax_compile", {}).items():
-        _compile_seconds[name] += s
-
-
-def pytest_terminal_summary(terminalreporter):
-    total = sum(_compile_seconds.values())
-    parts = ", ".join(f"{name} {s:.1f} s" for name, s in _compile_seconds.items())
-    terminalreporter.write_line(
-        f"JAX compilation in the pytest processes (workers added up): {total:.1f} s ({parts}; "
-        "subprocesses not counted)"
-    )

@@ -8,7 +8,6 @@ depends on the last bits of one CPU:
   kernels OpenBLAS picks by CPU): Prescott, or Sandybridge when the caller already runs Prescott;
 * numpy's SIMD dispatch limited to the baseline (``NPY_DISABLE_CPU_FEATURES``: the dispatched
   targets from X86_V3 up that this CPU has);
-* XLA limited to SSE4.2 (``XLA_FLAGS=--xla_cpu_max_isa=SSE4_2``), for the compiled path.
 
 ``python tests/fpenv.py`` prints the assignments (``KEY=VALUE`` a line); ``python tests/fpenv.py
 exec -- CMD ...`` runs ``CMD`` in the other environment, with the caller's values of the same
@@ -28,7 +27,6 @@ CORE_TYPES = ("Prescott", "Sandybridge")
 """OpenBLAS core types the check runs under: the first that differs from the caller's."""
 NUMPY_TARGETS = ("X86_V3", "X86_V4", "AVX512_ICL", "AVX512_SPR")
 """numpy's dispatched x86 targets above its baseline (numpy 2.x), disabled where the CPU has them."""
-XLA_ISA = "--xla_cpu_max_isa=SSE4_2"
 CALLER_ENV = "HBRAKE_CALLER_ENV"
 """Set by ``exec``: the caller's values of the variables it changed (JSON)."""
 
@@ -56,7 +54,7 @@ def other(environ: dict[str, str] | None = None) -> dict[str, str]:
     Returns
     -------
     dict of str to str
-        ``OPENBLAS_CORETYPE``, ``XLA_FLAGS`` and (where the CPU has a dispatched target)
+        ``OPENBLAS_CORETYPE`` and (where the CPU has a dispatched target)
         ``NPY_DISABLE_CPU_FEATURES``.
     """
     environ = dict(os.environ if environ is None else environ)
@@ -66,8 +64,6 @@ def other(environ: dict[str, str] | None = None) -> dict[str, str]:
     targets = _numpy_targets()
     if targets:
         out["NPY_DISABLE_CPU_FEATURES"] = " ".join(targets)
-    xla = environ.get("XLA_FLAGS", "")
-    out["XLA_FLAGS"] = xla if "xla_cpu_max_isa" in xla else f"{xla} {XLA_ISA}".strip()
     return out
 
 

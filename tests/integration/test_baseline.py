@@ -45,23 +45,3 @@ def test_metrics_equal_baseline(case, baseline_runs):
             continue
         tol = max(RTOL * abs(old), FLOOR * _scale(stored, m.unit))
         assert math.isclose(new, old, rel_tol=0.0, abs_tol=tol), (case, name, old, new)
-
-
-COMPILED_RTOL = 1e-3
-"""The compiled path against the baseline: every result metric within 0.1 %."""
-
-
-@pytest.mark.parametrize("scenario", ["plug", "regen", "hybrid"])
-def test_compiled_path_equals_baseline(scenario):
-    from conftest import simulated
-
-    stored = BASELINE[scenario]["metrics"]
-    ours = json.loads(simulated(f"{scenario}@diffrax").to_json())
-    bad = {}
-    for name, old in stored.items():
-        if metrics.BY_NAME[name].kind == "numerics" or old is None:
-            continue
-        tol = max(COMPILED_RTOL * abs(old), 1e-6 * _scale(stored, metrics.BY_NAME[name].unit))
-        if not math.isclose(ours[name], old, rel_tol=0.0, abs_tol=tol):
-            bad[name] = (old, ours[name])
-    assert not bad

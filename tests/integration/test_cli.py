@@ -19,6 +19,7 @@ from hbrake import assumptions, cli
 from hbrake._validate import DATA_DIR
 from hbrake.drive import SimulationError
 from hbrake.metrics import REGISTRY
+from hbrake.simulate import DEFAULT_RTOL
 
 HBRAKE = [sys.executable, "-m", "hbrake"]
 BY_NAME_KIND = {m.name: m.kind for m in REGISTRY}
@@ -283,16 +284,16 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
 
 @pytest.mark.slow
 def test_run_on_the_compiled_engine_agrees_with_the_reference():
-    """``hbrake run plug --engine diffrax --json`` in a fresh process: within 0.1 % of scipy."""
+    """``hbrake run plug --engine idaklu --json`` in a fresh process: within 0.1 % of scipy."""
     docs = {}
-    for engine in ("scipy", "diffrax"):
+    for engine in ("scipy", "idaklu"):
         out = _run("run", "plug", "--engine", engine, "--json")
         assert out.returncode == 0, out.stderr
         docs[engine] = json.loads(out.stdout)
-    assert docs["diffrax"]["engine"] == "diffrax"
-    assert (docs["diffrax"]["rtol"], docs["diffrax"]["solver"]) == (1e-6, "tsit5")  # auto, plug
+    assert docs["idaklu"]["engine"] == "idaklu"
+    assert (docs["idaklu"]["rtol"], docs["idaklu"]["solver"]) == (DEFAULT_RTOL["idaklu"], "ida")
     for k, v in docs["scipy"]["metrics"].items():
-        w = docs["diffrax"]["metrics"][k]
+        w = docs["idaklu"]["metrics"][k]
         if v is not None and BY_NAME_KIND.get(k) == "result":
             assert w == pytest.approx(v, rel=1e-3, abs=1e-6), k
 

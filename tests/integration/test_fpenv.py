@@ -23,9 +23,7 @@ def test_make_test_runs_in_the_other_environment():
     if fpenv.CALLER_ENV not in os.environ:
         return  # run by hand: nothing to check here; the next test still compares the two
     expected = fpenv.other(fpenv.caller())
-    xla = expected.pop("XLA_FLAGS")
     assert {k: os.environ.get(k) for k in expected} == expected
-    assert xla in os.environ["XLA_FLAGS"]  # hbrake.fast may add its own flag when imported
 
 
 def test_a_metric_moves_between_the_caller_and_the_other_environment():
@@ -38,11 +36,6 @@ def test_a_metric_moves_between_the_caller_and_the_other_environment():
 def test_a_caller_core_type_is_never_reused():
     for core in ("Prescott", "prescott", "Sandybridge", "Haswell", ""):
         assert fpenv.other({"OPENBLAS_CORETYPE": core})["OPENBLAS_CORETYPE"].lower() != core.lower()
-
-
-def test_xla_flags_of_the_caller_are_kept():
-    flags = fpenv.other({"XLA_FLAGS": "--xla_cpu_use_fusion_emitters=false"})["XLA_FLAGS"]
-    assert flags == f"--xla_cpu_use_fusion_emitters=false {fpenv.XLA_ISA}"
 
 
 def _kernels() -> list[str]:

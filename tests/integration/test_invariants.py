@@ -2,8 +2,8 @@
 
 Each variant of ``conftest.VARIANTS`` (the three scenarios, both battery couplings, each
 setting of the regenerative bound ``foc.regen_bound``, the auxiliary motor's own pack, a
-late engagement) and the compiled engines (``engine="diffrax"``, ``engine="idaklu"``) on the
-three scenarios runs every check:
+late engagement) and the compiled engine (``engine="idaklu"``) on the three scenarios runs
+every check:
 
 * the energy ledger closes (relative residual ≤ 1e-6);
 * after the brake the speed falls monotonically to the supply cut and never goes below 0;
@@ -29,18 +29,11 @@ DEFAULT_PROFILE = (
     "hybrid",
     "regen_thesis_coupling",
     "hybrid_thesis_coupling",
-    "regen@diffrax",
-    "hybrid@diffrax",
     "regen@idaklu",
     "hybrid@idaklu",
 )
 """Cases in which the drive follows the speed command up to the brake: braking starts there."""
 CASES = sorted(VARIANTS) + [
-    "plug@diffrax",
-    "regen@diffrax",
-    "hybrid@diffrax",
-    "regen_bound_power@diffrax",
-    "hybrid_bound_power@diffrax",
     "plug@idaklu",
     "regen@idaklu",
     "hybrid@idaklu",
@@ -212,7 +205,7 @@ def test_power_bound_keeps_the_input_power_negative(case):
     assert m["energy_mech_brake_j"] > 0.0
 
 
-@pytest.mark.parametrize("engine", ["diffrax", "idaklu"])
+@pytest.mark.parametrize("engine", ["idaklu"])
 @pytest.mark.parametrize("variant", ["regen_bound_power", "hybrid_bound_power"])
 def test_compiled_path_runs_the_power_bound(variant, engine):
     # the compiled engine against the reference: the same stop, energies and takeover
@@ -227,7 +220,7 @@ COMPILED = 1e-3
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("engine", ["diffrax", "idaklu"])
+@pytest.mark.parametrize("engine", ["idaklu"])
 @pytest.mark.parametrize("variant", sorted(VARIANTS))
 def test_compiled_path_agrees_on_every_variant(variant, engine):
     ref, comp = result(variant).metrics, result(f"{variant}@{engine}").metrics

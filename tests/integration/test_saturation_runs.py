@@ -17,7 +17,7 @@ COMPILED_RTOL = 1e-3
 @pytest.mark.parametrize("case", CASES)
 def test_compiled_path_runs_saturation_and_equals_the_reference(case):
     ref = json.loads(simulated(case).to_json())
-    comp = simulated(f"{case}@diffrax")
+    comp = simulated(f"{case}@idaklu")
     assert comp.metrics["ledger_residual"] <= 1e-6
     ours = json.loads(comp.to_json())
     bad = {}

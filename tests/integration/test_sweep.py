@@ -84,29 +84,9 @@ def test_failed_sample_is_a_row_with_its_cause():
     assert "\n" not in out.cause[0] and out.drop(columns=["cause"]).loc[0, sweep.metric_names()].isna().all()
 
 
-def test_compiled_engine_solves_a_chunk_together_with_failed_rows(monkeypatch):
-    from hbrake import fast
-
-    batches, run_batch = [], fast.run_batch
-    monkeypatch.setattr(fast, "run_batch", lambda s, m, **kw: batches.append(len(m)) or run_batch(s, m, **kw))
-    start = time.perf_counter()
-    out = sweep.run(
-        "plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0, engine="diffrax", rtol=1e-6, chunk=3
-    )
-    elapsed = time.perf_counter() - start
-    assert list(out.status) == ["failed", "ok", "ok"]
-    assert out.cause[0].startswith("SimulationError: at t = 0 s: no loaded steady state")
-    assert batches == [3]  # one structure: solved together (the first fails at its start)
-    assert 0 < out.wall_s.sum() <= elapsed and (out.wall_s > 0).all()  # the chunk's time, shared out
-    reference = sweep.run("plug", "grid", 3, 0, vary=["plug.soc0=1:100"], workers=0)
-    for name in RESULTS:
-        ours, ref = out.loc[1:, name].to_numpy(), reference.loc[1:, name].to_numpy()
-        assert ours == pytest.approx(ref, rel=1e-3, abs=1e-9, nan_ok=True), name
-
-
 @pytest.mark.slow
 def test_compiled_engine_same_table_whatever_the_workers(serial):
-    kw = {"engine": "diffrax", "rtol": 1e-6}
+    kw = {"engine": "idaklu"}
     alone, two = sweep.run(*SPEC, workers=0, **kw), sweep.run(*SPEC, workers=2, **kw)
     pd.testing.assert_frame_equal(SAME(two), SAME(alone), check_exact=True)
     for name in RESULTS:

@@ -1,5 +1,5 @@
 """The inverter voltage limit on the scenarios (issue 9, point 2): what the book's section says,
-and the compiled path (``engine="diffrax"``) running the option."""
+and the compiled engine (``engine="idaklu"``) running the option."""
 
 import json
 import math
@@ -53,7 +53,7 @@ def test_regenerative_bound_scales_with_the_flux_squared(study):
 
 def test_compiled_path_runs_the_option():
     ref = simulated("regen_voltage_limit")
-    res = run("regen", ON, engine="diffrax", rtol=COMPILED_RTOL["diffrax"])
+    res = run("regen", ON, engine="idaklu", rtol=COMPILED_RTOL["idaklu"])
     ours, theirs = json.loads(res.to_json()), json.loads(ref.to_json())
     for name, old in theirs.items():
         if metrics.BY_NAME[name].kind == "numerics" or old is None:

@@ -32,18 +32,19 @@ def test_steady_input_power_at_the_bound_is_zero():
         assert abs(a_over * T * T + w * T + c) <= 1e-9 * abs(w * T)
 
 
-def test_one_expression_for_floats_numpy_and_jax():
-    import jax.numpy as jnp
+def test_one_expression_for_floats_numpy_and_casadi():
+    import casadi as ca
 
     ws = np.array([0.0, 10.0, 31.0, 35.0, 90.0, 150.0])
     floats = [power_torque_limit(LAM, float(w), *ARGS) for w in ws]
     assert np.allclose(power_torque_limit(LAM, ws, *ARGS), floats, rtol=1e-14)
-    assert np.allclose(np.asarray(power_torque_limit(jnp.asarray(LAM), jnp.asarray(ws), *ARGS)), floats)
-    # finite slope everywhere (the compiled path differentiates it), zero braking at standstill
-    import jax
-
-    g = jax.vmap(jax.grad(lambda w: power_torque_limit(LAM, w, *ARGS)))(jnp.asarray(ws))
-    assert np.all(np.isfinite(np.asarray(g)))
+    w = ca.SX.sym("w")
+    bound = power_torque_limit(LAM, w, *ARGS)
+    traced = ca.Function("bound", [w], [bound, ca.gradient(bound, w)])
+    values, slopes = zip(*(map(float, traced(x)) for x in ws), strict=True)
+    assert np.allclose(values, floats)
+    # finite slope everywhere (the traced Jacobian differentiates it), zero braking at standstill
+    assert np.all(np.isfinite(slopes))
     assert floats[0] == 0.0
 
 

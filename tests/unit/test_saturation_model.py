@@ -103,24 +103,23 @@ def test_steady_state_is_a_fixed_point_of_the_saturated_model():
         assert math.hypot(*sat.mutual(*F)) < math.hypot(*DqModel(P3).mutual(*lin))
 
 
-def test_floats_numpy_and_jax_agree_and_the_jacobian_is_finite_at_zero_flux():
-    jax = pytest.importorskip("jax")
-    import jax.numpy as jnp
-
-    import hbrake.fast  # noqa: F401  (x64, the pytree registration)
+def test_floats_numpy_and_casadi_agree_and_the_jacobian_is_finite_at_zero_flux():
+    import casadi as ca
 
     sat = SaturableDqModel(P3, CURVE)
     F = _random_states(20, 6)
     ref = np.array(sat.mutual(*F))
     floats = np.array([sat.mutual(*map(float, F[:, k])) for k in range(F.shape[1])]).T
-    traced = np.array(jax.jit(lambda y: jnp.stack(sat.mutual(*y)))(jnp.asarray(F)))
+    y = ca.SX.sym("y", 4)
+    mutual = ca.vertcat(*sat.mutual(*(y[i] for i in range(4))))
+    traced = ca.Function("mutual", [y], [mutual])
+    jacobian = ca.Function("jacobian", [y], [ca.jacobian(mutual, y)])
     assert np.allclose(floats, ref, rtol=1e-14, atol=0.0)
-    assert np.allclose(traced, ref, rtol=1e-13, atol=0.0)
+    assert np.allclose(np.asarray(traced(F)), ref, rtol=1e-13, atol=0.0)
     for y0 in (np.zeros(4), F[:, 0]):
-        J = np.array(jax.jacfwd(lambda y: jnp.stack(sat.mutual(*y)))(jnp.asarray(y0)))
-        assert np.isfinite(J).all()
+        assert np.isfinite(np.asarray(jacobian(y0))).all()
     # at zero flux the Jacobian is the linear one (X_ml/X_ls, X_ml/X_lr)
-    J0 = np.array(jax.jacfwd(lambda y: jnp.stack(sat.mutual(*y)))(jnp.zeros(4)))
+    J0 = np.asarray(jacobian(np.zeros(4)))
     assert J0[0, 0] == pytest.approx(P3.X_ml / P3.X_ls) and J0[1, 3] == pytest.approx(P3.X_ml / P3.X_lr)
 
 

@@ -1,5 +1,5 @@
 """The inverter voltage limit, its anti-windup and field weakening (issue 9, point 2):
-the sympy derivation against the package, and the equations on floats, NumPy and JAX."""
+the sympy derivation against the package, and the equations on floats, NumPy and CasADi."""
 
 import math
 
@@ -62,23 +62,23 @@ def test_limit_keeps_the_circle_and_the_d_axis_first(v_q, v_d):
         assert abs(d) == pytest.approx(V_lim, rel=1e-12)
 
 
-def test_limit_same_on_floats_numpy_and_jax():
-    pytest.importorskip("hbrake.fast")  # float64 JAX, as the compiled path
-    import jax.numpy as jnp
+def test_limit_same_on_floats_numpy_and_casadi():
+    import casadi as ca
 
     vq = np.array([100.0, 400.0, -400.0, 10.0])
     vd = np.array([-50.0, -100.0, 30.0, -350.0])
     q_np, d_np = limit_dq_voltage(vq, vd, 287.0)
-    q_jx, d_jx = limit_dq_voltage(jnp.asarray(vq), jnp.asarray(vd), 287.0)
+    x = ca.SX.sym("x", 2)
+    limited = ca.vertcat(*limit_dq_voltage(x[0], x[1], 287.0))
+    traced = ca.Function("limit", [x], [limited])
     for k in range(vq.size):
         q, d = limit_dq_voltage(float(vq[k]), float(vd[k]), 287.0)
+        q_ca, d_ca = np.asarray(traced([vq[k], vd[k]])).ravel()
         assert q == pytest.approx(q_np[k], rel=1e-15) and d == pytest.approx(d_np[k], rel=1e-15)
-        assert q == pytest.approx(float(q_jx[k]), rel=1e-15) and d == pytest.approx(float(d_jx[k]), rel=1e-15)
-    import jax
-
+        assert q == pytest.approx(q_ca, rel=1e-15) and d == pytest.approx(d_ca, rel=1e-15)
     # finite Jacobian everywhere, also with the d axis on its bound
-    jac = jax.jacfwd(lambda x: jnp.stack(limit_dq_voltage(x[0], x[1], 287.0)))(jnp.array([10.0, -350.0]))
-    assert np.all(np.isfinite(np.asarray(jac)))
+    jac = ca.Function("jacobian", [x], [ca.jacobian(limited, x)])
+    assert np.all(np.isfinite(np.asarray(jac([10.0, -350.0]))))
 
 
 def test_anti_windup_is_the_plain_integral_inside_the_limit():
