@@ -1,24 +1,24 @@
 """Benchmark the routes through the same components: wall time, work, compile time, accuracy.
 
 For each scenario: the reference path (scipy LSODA on the traced right-hand side, rtol 1e-8)
-and the compiled path (diffrax, JAX) with each solver: best of 5 wall time of the whole
-``run()`` (output table included), right-hand-side evaluations (scipy) or accepted steps
-(diffrax), the first call in this process (compilation, or a disk-cache hit when the cache
-is warm), the ratio against the reference measured in the same run, and the largest
-metric change against the reference, against the stored baseline
+and the compiled engine (IDAKLU: SUNDIALS IDA on generated C, rtol 2e-7): best of 5 wall
+time of the whole ``run()`` (output table included), right-hand-side evaluations (scipy) or
+accepted steps (IDAKLU), the first call in this process (compilation, or a disk-cache hit
+when the cache is warm), the ratio against the reference measured in the same run, and the
+largest metric change against the reference, against the stored baseline
 (tests/fixtures/metrics_baseline.json) and at half the tolerance (converged when ≤ 0.1 %).
 First the reference path against the code before the components (commit 70a3f97, unpacked
 from git into a temporary folder): the whole ``run()`` at rtol 1e-8 of each scenario, best of
 5 wall and CPU time, both measured by the same script in fresh processes, alternately, in this
-run. Then the free acceleration of the 3-hp machine to 95 % speed, a batch of hybrid runs with
-different inputs (:func:`hbrake.fast.run_batch`), and the start-up of a fresh process with
-an empty and with a warm compilation cache.
+run. Then the free acceleration of the 3-hp machine to 95 % speed (scipy's DOP853, the route
+of :func:`hbrake.thesis.free_acceleration_metrics`), a sweep task's chunks of hybrid runs
+with different inputs on the compiled engine (:func:`hbrake.sweep.run_chunk`: each sample on
+its own), and the start-up of a fresh process.
 
 The whole benchmark runs on one core (``sched_setaffinity``). Run with ``make benchmark`` or
-``.venv/bin/python benchmarks/run.py [--quick | --reference]`` (``--quick``: no Tsit5 route and
-no Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100;
-``--reference``: the reference path against 70a3f97 only).
-``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
+``.venv/bin/python benchmarks/run.py [--quick | --reference]`` (``--quick``: 100 hybrid runs
+in the sweep's chunks; ``--reference``: the reference path against 70a3f97 only).
+``HBRAKE_BATCH`` sets the number of those runs (default 1,000). Prints; asserts nothing.
 """
 
 from __future__ import annotations
@@ -37,29 +37,17 @@ import numpy as np
 if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
-from hbrake import fast, metrics  # noqa: E402
+from hbrake import metrics, sweep  # noqa: E402
 from hbrake.scenarios import SCENARIOS, run  # noqa: E402
+from hbrake.simulate import DEFAULT_RTOL  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 ROUTES = (
-    ("scipy", "lsoda", 1e-8),
-    ("idaklu", "ida", 2e-7),
-    ("diffrax", "auto", 1e-6),
-    ("diffrax", "kvaerno5", 1e-6),
-    ("diffrax", "auto", 1e-5),
-) + (
-    ()
-    if QUICK
-    else (
-        ("diffrax", "kvaerno5_default", 1e-6),
-        ("diffrax", "kvaerno5-pid", 1e-6),
-        ("diffrax", "tsit5", 1e-6),
-    )
+    ("scipy", "lsoda", DEFAULT_RTOL["scipy"]),
+    ("idaklu", "ida", DEFAULT_RTOL["idaklu"]),
 )
-"""(engine, solver, rtol) of each route measured (``ida``: SUNDIALS IDA on generated C, the
-``idaklu`` engine at its default tolerance; ``auto``: what ``run(..., engine="diffrax")``
-uses, Rodas5P with the FOC machine and Tsit5 for plug; ``kvaerno5``: the implicit Runge–Kutta
-method with our Newton setting; ``kvaerno5_default``: with diffrax's default Newton settings)."""
+"""(engine, solver, rtol) of each route measured, each engine at its default tolerance
+(``ida``: SUNDIALS IDA on generated C)."""
 RESULTS = metrics.result_names()
 BASELINE = json.loads(
     (Path(__file__).parents[1] / "tests" / "fixtures" / "metrics_baseline.json").read_text()
@@ -67,9 +55,9 @@ BASELINE = json.loads(
 ROOT = Path(__file__).parents[1]
 
 
-def _timed(scenario: str, engine: str, solver: str, rtol: float, overrides=None):
+def _timed(scenario: str, engine: str, rtol: float, overrides=None):
     t0, c0 = time.perf_counter(), time.process_time()
-    res = run(scenario, overrides, rtol=rtol, engine=engine, solver=solver)
+    res = run(scenario, overrides, rtol=rtol, engine=engine)
     return time.perf_counter() - t0, res, time.process_time() - c0
 
 
@@ -97,13 +85,13 @@ def routes() -> None:
     for s in SCENARIOS:
         ref_time, ref = math.inf, None
         for engine, solver, rtol in ROUTES:
-            first, res, _ = _timed(s, engine, solver, rtol)
-            repeats = [_timed(s, engine, solver, rtol) for _ in range(5)]
+            first, res, _ = _timed(s, engine, rtol)
+            repeats = [_timed(s, engine, rtol) for _ in range(5)]
             best, cpu = min(r[0] for r in repeats), min(r[2] for r in repeats)
             if engine == "scipy":
                 ref_time, ref = best, res
             assert ref is not None
-            half = run(s, rtol=rtol / 2, engine=engine, solver=solver)
+            half = run(s, rtol=rtol / 2, engine=engine)
             d_ref, n_ref = max_change(res.metrics, ref.metrics)
             d_base, _ = max_change(res.metrics, BASELINE[s]["metrics"])
             d_half, n_half = max_change(res.metrics, half.metrics)
@@ -116,7 +104,7 @@ def routes() -> None:
                 flush=True,
             )
     print(
-        "work: right-hand-side evaluations (scipy) or accepted steps (diffrax, idaklu); cpu: best of 5 "
+        "work: right-hand-side evaluations (scipy) or accepted steps (idaklu); cpu: best of 5 "
         "process CPU time (less sensitive than the wall time to other load on a shared machine)"
     )
 
@@ -152,70 +140,55 @@ def free_acceleration() -> None:
             f"  scipy DOP853 rtol 1e-6     best of 5 {1e3 * ref:8.3f} ms  {nfev:5d} evals  "
             f"t95 error {100 * abs(t95 - truth) / truth:.5f} %"
         )
-        for solver in ("tsit5", "dopri5", "dopri8"):
-            t0 = time.perf_counter()
-            fast.free_acceleration_time(p, v, 0.95, solver=solver)
-            first = time.perf_counter() - t0
-            times = []
-            for _ in range(5):
-                t0 = time.perf_counter()
-                t95, steps = fast.free_acceleration_time(p, v, 0.95, solver=solver)
-                times.append(time.perf_counter() - t0)
-            print(
-                f"  diffrax {solver:7s} rtol 1e-6 best of 5 {1e3 * min(times):8.3f} ms  {steps:5d} steps "
-                f"t95 error {100 * abs(t95 - truth) / truth:.5f} %  first {first:.2f} s  "
-                f"vs ref {min(times) / ref:.3f}"
-            )
+    from hbrake.thesis import free_acceleration_metrics
+
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        free_acceleration_metrics()
+        times.append(time.perf_counter() - t0)
+    print(
+        f"  hbrake.thesis.free_acceleration_metrics() (the book's route) best of 5 {1e3 * min(times):.1f} ms"
+    )
 
 
 def batch() -> None:
+    """Hybrid runs with four inputs varied, in a sweep's chunks on the compiled engine (each
+    sample on its own, :func:`hbrake.sweep.run_chunk`); three of them checked against the
+    reference."""
     n = int(os.environ.get("HBRAKE_BATCH", 100 if QUICK else 1000))
     rng = np.random.default_rng(12)
     members = [
         {
-            "foc.decel_cmd": repr(150.0 * rng.uniform(0.8, 1.2)),
-            "hybrid.R_ext": repr(8.0 * rng.uniform(0.8, 1.2)),
-            "machine_main.J": repr(1.662 * rng.uniform(0.9, 1.1)),
-            "foc.soc0": repr(rng.uniform(90.0, 99.9)),
+            "foc.decel_cmd": 150.0 * rng.uniform(0.8, 1.2),
+            "hybrid.R_ext": 8.0 * rng.uniform(0.8, 1.2),
+            "machine_main.J": 1.662 * rng.uniform(0.9, 1.1),
+            "foc.soc0": rng.uniform(90.0, 99.9),
         }
         for _ in range(n)
     ]
-    chunk = fast.BATCH_CHUNK
+    samples = list(enumerate(members))
+    chunk, rtol = sweep.chunk_size(n), DEFAULT_RTOL["idaklu"]
     t0 = time.perf_counter()
-    fast.run_batch("hybrid", members[:chunk])
-    first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out = fast.run_batch("hybrid", members)
+    rows = []
+    for start in range(0, n, chunk):
+        rows += sweep.run_chunk("hybrid", samples[start : start + chunk], {}, "idaklu", rtol)
     wall = time.perf_counter() - t0
-    failed = sum(isinstance(r, Exception) for r in out)
+    failed = sum(r["status"] != sweep.STATUS_OK for r in rows)
     check = [0, n // 2, n - 1]
-    d_un = max(
-        max_change(out[k].metrics, run("hybrid", members[k], engine="diffrax", rtol=1e-6).metrics)[0]
+    d_ref = max(
+        max_change(rows[k], run("hybrid", {k2: repr(v) for k2, v in members[k].items()}).metrics)[0]
         for k in check
     )
-    d_ref = max(max_change(out[k].metrics, run("hybrid", members[k]).metrics)[0] for k in check)
     print(
-        f"\nbatch: {n} hybrid runs, 4 inputs varied, chunks of {chunk}, one core: {wall:.1f} s "
-        f"({1e3 * wall / n:.1f} ms a run; first chunk incl. compile {first:.1f} s); {failed} failed; "
-        f"members {check}: max metric change vs unbatched {100 * d_un:.4f} %, "
-        f"vs reference {100 * d_ref:.4f} %"
+        f"\nsweep chunks: {n} hybrid runs, 4 inputs varied, chunks of {chunk}, idaklu, one core: "
+        f"{wall:.1f} s ({1e3 * wall / n:.1f} ms a run); {failed} failed; members {check}: max "
+        f"metric change vs reference {100 * d_ref:.4f} %; load average {os.getloadavg()[0]:.2f}"
     )
 
 
 def startup() -> None:
-    code = (
-        "import time; t0 = time.perf_counter(); from hbrake.scenarios import run; "
-        "r = run('hybrid', engine='diffrax', rtol=1e-6); print(time.perf_counter() - t0)"
-    )
-    print("\nfresh process, run('hybrid', engine='diffrax') including imports (wall of the process):")
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, HBRAKE_CACHE_DIR=cache)
-        for label in ("first-ever (empty cache)", "cached", "cached"):
-            t0 = time.perf_counter()
-            inner = subprocess.run(
-                [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-            )
-            print(f"  {label:25s} {time.perf_counter() - t0:6.2f} s (in-process {float(inner.stdout):.2f} s)")
+    print("\nfresh process, the CLI (wall of the process, a warm disk cache):")
     for engine in ("scipy", "idaklu"):
         cli = [sys.executable, "-m", "hbrake", "run", "hybrid", "--json", "--engine", engine]
         subprocess.run(cli, capture_output=True, check=True, cwd=ROOT)  # a warm disk cache

@@ -1,8 +1,7 @@
 """Benchmark ``hbrake sweep``: the same hybrid LHS sweep in this process and on 2 Dask workers.
 
 The serial run (:func:`hbrake.sweep.run` with ``workers=0``) has this process pinned to one
-core, its best (XLA's CPU thread pool then has one thread instead of two handing the work
-over). The pin is lifted, then the 2-worker run: the sweep's own local cluster
+core, as each local worker is. The pin is lifted, then the 2-worker run: the sweep's own local cluster
 (:func:`hbrake.sweep.local_cluster`: pinned workers, :func:`hbrake.sweep.dask_setup`), started
 here so that Dask's task stream can be recorded, and :func:`hbrake.sweep.run` submitting to it
 (``scheduler=``); its wall time is the cluster's start + the sweep + the close.
@@ -23,15 +22,15 @@ per task, measured, not inferred:
 The per-sample time on the workers against the serial one says how much the two processes
 slow each other down on this machine (shared caches and memory bandwidth, the scheduler and
 the client on the same two cores) and how much each worker's first task costs (every worker
-traces and loads the compiled solve once).
+traces the equations and, on the compiled engine, loads the compiled functions once).
 
 The two tables are checked identical (inputs, status and metrics). Run with
 ``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
 [--options O]`` (default 1,000 hybrid samples on the scipy engine over every input;
-``--engine diffrax``: each task's samples of one drive structure solved together on the
-compiled path; ``--options defaults``: the choice inputs held at their defaults, so that
-every sample has the same structure and the compiled path compiles once). Prints; asserts
-nothing but the identity of the tables.
+``--engine idaklu``: the compiled engine, each sample on its own as on scipy;
+``--options defaults``: the choice inputs held at their defaults, so that every sample has
+the same drive structure and the compiled engine compiles once). Prints; asserts nothing
+but the identity of the tables.
 """
 
 from __future__ import annotations
@@ -45,6 +44,7 @@ import time
 import pandas as pd
 
 from hbrake import sweep
+from hbrake.simulate import ENGINES
 
 
 def _serial(**kw) -> tuple[pd.DataFrame, float]:
@@ -107,15 +107,13 @@ def main() -> None:
     p.add_argument("--n", type=int, default=1000, help="samples (default 1000)")
     p.add_argument("--scenario", default="hybrid")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument(
-        "--engine", default="scipy", choices=("scipy", "diffrax"), help="scipy (default) or diffrax (batched)"
-    )
+    p.add_argument("--engine", default="scipy", choices=ENGINES, help="scipy (default) or idaklu (compiled)")
     p.add_argument(
         "--options",
         default="varied",
         choices=("varied", "defaults"),
         help="varied (default: every input, the choices too) or defaults (the choices held at their "
-        "defaults: one drive structure, one compilation on the compiled path)",
+        "defaults: one drive structure, one compilation on the compiled engine)",
     )
     args = p.parse_args()
     common = {
