@@ -238,10 +238,10 @@ def margin(raw: float, step: float, spread: float) -> float:
 
 AGREEMENT = 1e3
 """A result computed at relative tolerance ``rtol`` reproduces on another machine (another
-BLAS kernel, SIMD dispatch or XLA code generation) within ``AGREEMENT * rtol`` relative: the
-largest spreads measured over every variant in five floating-point environments are 2.7e-6 at
-the reference's rtol 1e-8 (a slip, a difference; 6e-7 for the other results) and 8e-5 at the
-compiled path's 1e-6 (``data/spread/metrics_*.csv``). The one tolerance tests use to compare a
+BLAS kernel or SIMD dispatch) within ``AGREEMENT * rtol`` relative: the largest spreads
+measured over every variant in five floating-point environments are 2.7e-6 at the reference's
+rtol 1e-8 (a slip, a difference; 6e-7 for the other results) and 7e-14 at the compiled
+engine's 2e-7 (``data/spread/metrics_*.csv``). The one tolerance tests use to compare a
 result with a stored or reference value."""
 
 
