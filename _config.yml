@@ -132,12 +132,9 @@ sphinx:
     # Anything else unresolved, e.g. a misspelt hbrake name, still fails the strict build.
     nitpick_ignore_regex:
       # third-party packages (their import names and usual aliases)
-      - [ "py:.*", "(numpy|np|pandas|pd|jax|jaxlib|jnp|scipy|matplotlib|mpl|plt|sympy|sp|dask|distributed|SALib|pyarrow|diffrax|optimistix|equinox|lineax|nbformat|IPython|casadi|pybammsolvers)(\\..*)?" ]
+      - [ "py:.*", "(numpy|np|pandas|pd|scipy|matplotlib|mpl|plt|sympy|sp|dask|distributed|SALib|pyarrow|nbformat|IPython|casadi|pybammsolvers)(\\..*)?" ]
       # the standard library (no inventory without network either)
       - [ "py:.*", "(collections|pathlib|types|typing|argparse|dataclasses|enum|functools|os|io|json|tomllib|numbers|_thread)(\\..*)?" ]
       # numpydoc's generic type words ("mapping of str to float", "sequence of (x, y)"),
       # which name no class
       - [ "py:class", "(mapping|sequence|iterable|callable|array_like|array-like|scalar|matrix|expression|expressions)" ]
-      # TEMPORARY (issue 11): hbrake/fast.py MAX_STEPS refers to :data:`GROWTH`, which has
-      # no docstring yet (fast.py is being edited); remove once documented.
-      - [ "py:data", "GROWTH" ]
