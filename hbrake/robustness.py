@@ -90,9 +90,9 @@ def inputs_of(scenario: str, point: dict) -> dict:
 # --- one sample ---------------------------------------------------------------------------
 
 
-def claim_column(k: int) -> str:
-    """Column of the status of claim ``k`` (the order of :func:`hbrake.thesis.claims`)."""
-    return f"claim:{k}"
+def claim_column(key: str) -> str:
+    """Column of the status of claim ``key`` (:data:`hbrake.thesis.CLAIMS`)."""
+    return f"claim:{key}"
 
 
 @functools.cache
@@ -123,22 +123,21 @@ def evaluate(point: dict, engine: str = "scipy", rtol: float = 1e-6) -> dict:
     Returns
     -------
     dict
-        ``status`` (``ok``/``failed``), ``cause``; ``SCENARIO:METRIC`` for every metric of each
-        run; ``claim:K`` the status of claim K; ``verdict:ID`` and ``ours:ID`` for every
-        compared thesis row; ``neg_slip_share`` and ``neg_slip_left_out`` of the regen run.
+        ``status`` (``ok``/``failed``), ``cause``; the claims' evidence values
+        (:func:`hbrake.thesis.evidence_values`: ``RUN:METRIC`` of every scenario and companion run,
+        and what the claims derive from the frames); ``claim:KEY`` the status of each claim;
+        ``verdict:ID`` and ``ours:ID`` for every compared thesis row.
     """
     try:
         results = {s: scenarios.run(s, inputs_of(s, point), rtol=rtol, engine=engine) for s in SCENARIO_ORDER}
-        row: dict = {"status": "ok", "cause": ""}
-        for s, res in results.items():
-            row.update({f"{s}:{m}": float(v) for m, v in res.metrics.items()})
-        table = thesis.claims(results)
-        row.update({claim_column(k): st for k, st in enumerate(table["status"])})
-        comp = compare_runs(results)
+        results = thesis.companion_runs(results, engine, rtol)
+        e = thesis.evidence_values(results)
+        row: dict = {"status": "ok", "cause": "", **e}
+        row.update({claim_column(k): st for k, (st, _) in thesis.judge_all(e).items()})
+        comp = compare_runs({s: results[s] for s in SCENARIO_ORDER})
         for _, r in comp[comp["metric"] != ""].iterrows():
             row[f"verdict:{r['id']}"] = r["verdict"]
             row[f"ours:{r['id']}"] = float(r["ours"])
-        row["neg_slip_share"], row["neg_slip_left_out"] = thesis.negative_slip(results["regen"])
     except Exception as exc:  # a failed sample is a row with its cause
         row = {"status": "failed", "cause": f"{type(exc).__name__}: {' '.join(str(exc).split())}"}
     return row
@@ -246,9 +245,48 @@ def _holds(frame: pd.DataFrame, col: str, good: str) -> pd.Series:
     return frame[col].where(ok).map(lambda v: None if pd.isna(v) else v == good)
 
 
+DECIDES = 0.20
+"""A choice *decides* a claim when the claim's share of full moves by more than this (20 points)
+between two of the choice's levels."""
+CHOICES = ("foc.regen_bound", "foc.voltage_limit")
+"""The choice inputs every claim's shares are broken down by (crossed), besides the choices the
+Morris screening ranks in the top :data:`MORRIS_TOP` for the claim's metrics."""
+MORRIS_TOP = 3
+
+
+def evidence_share(frame: pd.DataFrame, key: str) -> dict:
+    """Claim ``key``'s shares in ``frame`` (failed samples left out): ``evidence_*`` the share of
+    the samples that are evidence for it (:data:`hbrake.thesis.NOT_EVIDENCE` is not), ``full_*``
+    and ``partial_share`` the shares of *full* and *partial* among those, with Wilson intervals.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Rows of a claims sweep (``status`` and ``claim:KEY`` columns).
+    key : str
+        A key of :data:`hbrake.thesis.CLAIMS`.
+
+    Returns
+    -------
+    dict
+        ``evidence_{k,n,share,low,high}``, ``full_{k,n,share,low,high}``, ``partial_share``.
+    """
+    st = frame.loc[frame["status"] == "ok", claim_column(key)]
+    ev = st != thesis.NOT_EVIDENCE
+    full, part = share(st[ev] == "full"), share(st[ev] == "partial")
+    return (
+        {f"evidence_{x}": v for x, v in share(ev).items()}
+        | {f"full_{x}": v for x, v in full.items()}
+        | {"partial_share": part["share"]}
+    )
+
+
 def claim_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
-    """Per claim: the status at the defaults, the plausible share of ``full`` (and of
-    ``partial``) with Wilson intervals, and the share of ``full`` at each contrary choice.
+    """Per claim: its kind, the status at the defaults, and in the plausible space the share of
+    samples that are evidence for it and the share of *full* (and *partial*) among them, with
+    Wilson intervals; the same shares at each side space (``full at LABEL``, ``evidence at
+    LABEL``); and, for a claim judged with the reserve brake, the median and largest share of
+    the kinetic energy the friction brake took over its evidence.
 
     Parameters
     ----------
@@ -259,20 +297,93 @@ def claim_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
     """
     rows = []
     plaus = frame[frame["space"] == PLAUSIBLE]
-    for k, c in defaults.iterrows():
-        col = claim_column(int(k))
-        s = share(_holds(plaus, col, "full"))
-        part = share(_holds(plaus, col, "partial"))
-        row = {
-            "claim": c["claim"],
-            "at defaults": c["status"],
-            **{f"full_{x}": v for x, v in s.items()},
-            "partial_share": part["share"],
-        }
+    by_key = {c.key: c for c in thesis.CLAIMS}
+    for _, c in defaults.iterrows():
+        row = {"key": c["key"], "claim": c["claim"], "kind": c["kind"], "at defaults": c["status"]}
+        row |= evidence_share(plaus, c["key"])
         for label in sorted(set(frame["space"]) - {PLAUSIBLE}):
-            row[f"full at {label}"] = share(_holds(frame[frame["space"] == label], col, "full"))["share"]
+            side = evidence_share(frame[frame["space"] == label], c["key"])
+            row[f"full at {label}"], row[f"evidence at {label}"] = side["full_share"], side["evidence_share"]
+        run = by_key[c["key"]].friction
+        fr = _evidence_values(plaus, c["key"], f"{run}:friction_share") if run else np.array([])
+        row["friction_median"] = float(np.median(fr)) if fr.size else math.nan
+        row["friction_max"] = float(fr.max()) if fr.size else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _evidence_values(frame: pd.DataFrame, key: str, col: str) -> np.ndarray:
+    """``col`` over the samples of ``frame`` that are evidence for claim ``key``."""
+    ok = frame[(frame["status"] == "ok") & (frame[claim_column(key)] != thesis.NOT_EVIDENCE)]
+    x = ok[col].to_numpy(float)
+    return x[np.isfinite(x)]
+
+
+def _scenario_metric(name: str) -> tuple[str, str]:
+    """``RUN:METRIC`` as (scenario, metric): a companion run reads its scenario's metrics."""
+    run, metric = name.split(":", 1)
+    return thesis.COMPANIONS[run][0] if run in thesis.COMPANIONS else run, metric
+
+
+def choices_of(key: str, morris: dict[str, pd.DataFrame]) -> list[str]:
+    """The choice inputs claim ``key``'s shares are broken down by: :data:`CHOICES` and every
+    choice the Morris screening (``morris``: scenario to :func:`hbrake.sweep.morris` table) ranks
+    in the top :data:`MORRIS_TOP` for one of the claim's metrics."""
+    choice = {f.name for f in union_factors() if f.levels}
+    out = list(CHOICES)
+    claim = next(c for c in thesis.CLAIMS if c.key == key)
+    for name in claim.metrics:
+        scenario, metric = _scenario_metric(name)
+        if scenario in morris and metric in set(morris[scenario]["metric"]):
+            top = morris_top(morris[scenario], metric, MORRIS_TOP)["input"]
+            out += [i for i in top if i in choice and i not in out]
+    return out
+
+
+def by_choice(frame: pd.DataFrame, key: str, choices: list[str]) -> pd.DataFrame:
+    """Claim ``key``'s shares (:func:`evidence_share`) in the plausible space at each level of each
+    choice in ``choices``, and at each combination of :data:`CHOICES`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``choice``, ``level``, then :func:`evidence_share`'s columns.
+    """
+    plaus = frame[frame["space"] == PLAUSIBLE]
+    rows = []
+    for c in choices:
+        for level, part in plaus.groupby(c, sort=True):
+            rows.append({"choice": c, "level": str(level), **evidence_share(part, key)})
+    for levels, part in plaus.groupby(list(CHOICES), sort=True):
+        rows.append(
+            {"choice": " × ".join(CHOICES), "level": ", ".join(map(str, levels))} | evidence_share(part, key)
+        )
+    return pd.DataFrame(rows)
+
+
+def deciding(table: pd.DataFrame) -> dict[str, tuple[float, str, float, str]]:
+    """The choices of a :func:`by_choice` table that decide the claim (:data:`DECIDES`): choice ->
+    (lowest share, its level, highest share, its level), single choices only."""
+    out = {}
+    for c, part in table[~table["choice"].str.contains("×")].groupby("choice", sort=False):
+        part = part.dropna(subset=["full_share"])
+        if len(part) < 2:
+            continue
+        lo, hi = part.loc[part.full_share.idxmin()], part.loc[part.full_share.idxmax()]
+        if hi.full_share - lo.full_share > DECIDES:
+            out[c] = (float(lo.full_share), lo.level, float(hi.full_share), hi.level)
+    return out
+
+
+def decided_sentence(claim: str, decided: dict) -> str:
+    """One sentence naming the choices that decide ``claim`` (:func:`deciding`), or saying none does."""
+    if not decided:
+        return f"{claim}: no choice moves its share by more than {N(100 * DECIDES):.0f} points."
+    parts = [
+        f"`{c}` (full in {N(100 * lo):.0f} % at {a}, {N(100 * hi):.0f} % at {b})"
+        for c, (lo, a, hi, b) in decided.items()
+    ]
+    return f"{claim}: decided by " + "; ".join(parts) + "."
 
 
 def value_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
@@ -399,33 +510,72 @@ def _ci(s: float, lo: float, hi: float) -> str:
     return "–" if not math.isfinite(s) else f"{N(100 * s):.0f} % [{N(100 * lo):.0f}, {N(100 * hi):.0f}]"
 
 
+def _pct(s: float) -> str:
+    return "–" if not math.isfinite(s) else f"{N(100 * s):.0f} %"
+
+
+def conditional(row) -> str:
+    """ "full in X % [CI] of the samples where it is evidence, which are Y % of the space" (a
+    ``setup`` claim: "decided by the set-up")."""
+    if row["kind"] == "setup":
+        return "decided by the set-up (not counted)"
+    if not row["full_n"]:
+        return f"never evidence ({_pct(row['evidence_share'])} of the space)"
+    return (
+        f"full in {_ci(row['full_share'], row['full_low'], row['full_high'])} of the samples where it is "
+        f"evidence, which are {_pct(row['evidence_share'])} of the space"
+    )
+
+
 def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """:func:`claim_shares` for reading: percentages with the Wilson 95 % interval."""
-    out = pd.DataFrame(
+    """:func:`claim_shares` for reading: the conditional share with its Wilson 95 % interval, the
+    share of *partial*, the evidence count, and the friction brake's share where it takes part."""
+    friction = [
+        "" if not math.isfinite(m) else f"median {_pct(m)}, at most {_pct(x)}"
+        for m, x in zip(shares["friction_median"], shares["friction_max"], strict=True)
+    ]
+    return pd.DataFrame(
         {
             "claim": shares["claim"],
             "at the defaults": shares["at defaults"],
-            "full in the plausible space (95 % CI)": [
-                _ci(s, lo, hi)
-                for s, lo, hi in zip(shares.full_share, shares.full_low, shares.full_high, strict=True)
-            ],
-            "partial": [f"{N(100 * p):.0f} %" for p in shares["partial_share"]],
-            "samples": shares["full_n"].astype(int),
+            "in the plausible space (95 % CI)": [conditional(r) for _, r in shares.iterrows()],
+            "partial": [_pct(p) for p in shares["partial_share"]],
+            "evidence samples": shares["full_n"].astype(int),
+            "friction brake's share of the kinetic energy": friction,
         }
     )
-    return out
 
 
 def contrary_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """The share of ``full`` at each contrary choice (columns ``full at KEY=LEVEL``), in %."""
-    cols = [c for c in shares.columns if c.startswith("full at ")]
+    """The share of ``full`` among the evidence at each side space (columns ``full at LABEL``), in %,
+    with the share of the space that is evidence in brackets."""
+    cols = [c.removeprefix("full at ") for c in shares.columns if c.startswith("full at ")]
     out = shares[["claim"]].copy()
-    out["plausible space"] = [f"{N(100 * s):.0f} %" for s in shares["full_share"]]
+    out["plausible space"] = [
+        f"{_pct(f)} ({_pct(e)})" for f, e in zip(shares.full_share, shares.evidence_share, strict=True)
+    ]
     for c in cols:
-        out[c.removeprefix("full at ")] = [
-            ("–" if not math.isfinite(s) else f"{N(100 * s):.0f} %") for s in shares[c]
+        out[c] = [
+            f"{_pct(f)} ({_pct(e)})"
+            for f, e in zip(shares[f"full at {c}"], shares[f"evidence at {c}"], strict=True)
         ]
     return out
+
+
+def choice_display(table: pd.DataFrame) -> pd.DataFrame:
+    """A :func:`by_choice` table for reading."""
+    return pd.DataFrame(
+        {
+            "choice": table["choice"],
+            "level": table["level"],
+            "samples": table["evidence_n"].astype(int),
+            "evidence": [_pct(e) for e in table["evidence_share"]],
+            "full among the evidence (95 % CI)": [
+                _ci(s, lo, hi)
+                for s, lo, hi in zip(table.full_share, table.full_low, table.full_high, strict=True)
+            ],
+        }
+    )
 
 
 def values_display(shares: pd.DataFrame) -> pd.DataFrame:
@@ -505,9 +655,11 @@ def plot_morris(table: pd.DataFrame, metrics: list[str], title: str = ""):
 
 
 def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
-    """Plausible share (dot) with its Wilson 95 % interval (bar) of every claim and thesis value."""
+    """Plausible share (dot) with its Wilson 95 % interval (bar) of every substantive claim (among
+    the samples that are evidence for it) and thesis value; ``setup`` claims are left out."""
     import matplotlib.pyplot as plt
 
+    claims = claims[claims["kind"] == "substantive"]
     labels = list(claims["claim"]) + [
         f"{q} ({i})" for i, q in zip(values["id"], values["quantity"], strict=True)
     ]
@@ -522,7 +674,7 @@ def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
     ax.set_yticks(y, [lab if len(lab) < 70 else lab[:67] + "…" for lab in labels], fontsize=7.5)
     ax.invert_yaxis()
     ax.set_xlim(-0.02, 1.02)
-    ax.set_xlabel("share of the plausible space in which the verdict holds (Wilson 95 %)")
+    ax.set_xlabel("share in which the verdict holds (claims: of their evidence; Wilson 95 %)")
     ax.axhline(len(claims) - 0.5, color="grey", lw=0.8)
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
@@ -574,8 +726,10 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
         "finished": sweep._now(),
         "format": "parquet",
         "columns": list(frame.columns),
-        "metrics": [f"{s}:{m.name}" for s in SCENARIO_ORDER for m in metrics.REGISTRY if m.fn is not None],
-        "claims": list(thesis.claims({s: scenarios.run(s) for s in SCENARIO_ORDER})["claim"]),
+        "metrics": [
+            f"{s}:{m}" for s in (*SCENARIO_ORDER, *thesis.COMPANIONS) for m in metrics.result_names()
+        ],
+        "claims": list(thesis.claim_keys()),
         "factors": [f.describe() for f in union_factors()],
         **spec,
     }

@@ -18,9 +18,9 @@ import pandas as pd
 from hbrake.book_values import braking_window
 from hbrake.display import EXACT
 from hbrake.display import Number as N
+from hbrake.thesis import T_SWING
+from hbrake.thesis import after_first_swing as thesis_after_first_swing
 
-T_SWING = 0.15
-"""s: the end of the first swing of the plug-braking transient."""
 WE_REST = 0.01
 """rad/s: ``|omega_e|`` at or below which the field is taken to be at rest."""
 SL_FROM = 0.5
@@ -79,14 +79,10 @@ def verdict_table(scenario: str, runs: dict) -> pd.DataFrame:
 
 def after_first_swing(res, col: str, t_swing: float = T_SWING):
     """Mean of ``col`` over the stop, and the standard deviation and dominant frequency (Hz)
-    of ``col`` about a quadratic trend from ``t_swing`` to the stop."""
-    f, m = res.frame, res.metrics
-    stop = braking_window(f, m)
-    w = f[(f.time_s >= t_swing) & (f.time_s <= m["t_stop_s"])]
-    x, t = w[col].to_numpy(), w.time_s.to_numpy()
-    d = x - np.polyval(np.polyfit(t, x, 2), t)
-    hz = np.fft.rfftfreq(len(d), t[1] - t[0])[np.argmax(np.abs(np.fft.rfft(d)))]
-    return stop[col].mean(), d.std(), hz
+    of ``col`` about a quadratic trend from ``t_swing`` to the stop
+    (:func:`hbrake.thesis.after_first_swing`)."""
+    std, hz = thesis_after_first_swing(res, col, t_swing)
+    return braking_window(res.frame, res.metrics)[col].mean(), std, hz
 
 
 _PLUG_METRICS = {

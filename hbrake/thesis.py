@@ -45,7 +45,10 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -470,10 +473,16 @@ def substantive(comparison: pd.DataFrame) -> pd.DataFrame:
     return comparison[comparison["kind"] == SUBSTANTIVE]
 
 
-# --- the thesis's claims, ReScience-style status ------------------------------------
+# --- the thesis's claims: a registry, with the condition under which a run is evidence --------
 
-#: The replication statuses of a claim (:func:`claims`).
-STATUSES = ("full", "partial", "not reproduced")
+#: The replication statuses of a claim (:func:`claims`); ``not evidence``: the run does not meet
+#: the claim's condition of evidence (e.g. the hybrid never charges the battery, so it says nothing
+#: about reducing the charge current), so it counts neither for nor against the claim.
+STATUSES = ("full", "partial", "not reproduced", "not evidence")
+NOT_EVIDENCE = "not evidence"
+#: A claim's kind: ``substantive`` (decided by the models) or ``setup`` (decided by how the
+#: scenarios are set up, like an identity: shown, left out of every count).
+CLAIM_KINDS = ("substantive", "setup")
 
 ENERGY_RULE = "net energy to the battery over the stop decides"
 """The one rule of the energy claims: the sign of ``energy_to_battery_j`` (an instant of
@@ -481,6 +490,17 @@ charging, a peak charging power, is not evidence of net regeneration)."""
 
 PARTS_RULE = "full if every stated part holds, partial if they split, not reproduced if none holds"
 """How a claim's status follows from its stated parts; a claim of one part is never partial."""
+
+CHARGES_A = ZERO_ATOL["A"]
+"""A: a run *charges* the battery when its peak charge current exceeds this in magnitude (the
+comparison's absolute band for a current of zero; a peak of 1e-12 A is round-off, not charging)."""
+
+T_SWING = 0.15
+"""s: the end of the first swing of the plug-braking transient (the brake command is at 0.1 s)."""
+
+SIMILAR = TOLERANCE["approximate"]
+"""Relative band within which two braking durations are "similar" (the thesis's hedged readings'
+tolerance)."""
 
 
 def status(parts: list[tuple[str, bool]]) -> str:
@@ -494,19 +514,12 @@ def status(parts: list[tuple[str, bool]]) -> str:
     Returns
     -------
     str
-        One of :data:`STATUSES`.
+        ``full``, ``partial`` or ``not reproduced``.
     """
     held = [ok for _, ok in parts]
     if not held:
         raise ValueError("a claim needs at least one stated part")
     return "full" if all(held) else ("partial" if any(held) else "not reproduced")
-
-
-def _evidence(numbers: str, parts: list[tuple[str, bool]]) -> str:
-    """The evidence text: our numbers, then which parts hold when there are several."""
-    if len(parts) == 1:
-        return numbers
-    return numbers + "; " + "; ".join(f"{p}: {'holds' if ok else 'fails'}" for p, ok in parts)
 
 
 def negative_slip(result) -> tuple[float, float]:
@@ -535,94 +548,412 @@ def negative_slip(result) -> tuple[float, float]:
     return float((counted.slip_main < 0.0).mean()), 1.0 - len(counted) / len(brk)
 
 
-def claims(results: dict) -> pd.DataFrame:
-    """Replication status of each qualitative claim of the thesis, decided from our runs.
+def after_first_swing(result, col: str, t_swing: float = T_SWING) -> tuple[float, float]:
+    """The pulsation of ``col`` after the first swing: its standard deviation about a quadratic
+    trend from ``t_swing`` to the stop, and its dominant frequency (Hz); NaN when fewer than
+    eight samples lie there.
 
-    ``results`` maps ``plug``, ``regen`` and ``hybrid`` to :class:`hbrake.scenarios.Result`.
-    Each row: the claim, where the thesis makes it, the evidence (our numbers), the rule
-    that decides it and a status from its stated parts (:func:`status`): ``full`` when every
-    part holds in our simulation, ``partial`` when they split (the evidence says which),
-    ``not reproduced`` when none holds. The energy claims follow :data:`ENERGY_RULE`.
+    Parameters
+    ----------
+    result : hbrake.scenarios.Result
+        A run (its frame and ``t_stop_s``).
+    col : str
+        A column of the frame.
+    t_swing : float
+        Start of the window, s.
+
+    Returns
+    -------
+    tuple of float
+        ``(std, hz)``.
+    """
+    f = result.frame
+    w = f[(f.time_s >= t_swing) & (f.time_s <= result.metrics["t_stop_s"])]
+    if len(w) < 8:
+        return math.nan, math.nan
+    x, t = w[col].to_numpy(), w.time_s.to_numpy()
+    d = x - np.polyval(np.polyfit(t, x, 2), t)
+    hz = np.fft.rfftfreq(len(d), t[1] - t[0])[np.argmax(np.abs(np.fft.rfft(d)))]
+    return float(d.std()), float(hz)
+
+
+# The runs the claims read: the three scenarios at the inputs, and companions derived from them.
+RUNS = ("plug", "regen", "hybrid")
+
+
+def _low_decel() -> float:
+    from hbrake import assumptions
+
+    return float(assumptions.register()["foc.decel_cmd"].plausible_low)
+
+
+def _thesis_R_ext() -> float:
+    from hbrake.assumptions import thesis_inputs
+
+    return float(thesis_inputs()["hybrid.R_ext"].value)
+
+
+COMPANIONS: dict[str, tuple[str, Any]] = {
+    "plug_R": ("plug", lambda: {"plug.R_ext": _thesis_R_ext()}),
+    "hybrid_low": ("hybrid", lambda: {"foc.decel_cmd": _low_decel()}),
+    "regen_reserve": ("regen", lambda: {"foc.regen_bound": "power"}),
+}
+"""Runs a claim compares with, beyond the three scenarios: name -> (scenario, overrides on top of
+that scenario's inputs). ``plug_R``: plugging with §4.2's external resistance (§3.2.2's remedy);
+``hybrid_low``: the hybrid at the low end of the deceleration command's plausible range (§4.3);
+``regen_reserve``: regeneration with the reserve (friction) brake taking over where the main
+motor can no longer regenerate (``foc.regen_bound = power``: the book's model of §5.1's
+"mechanical braking used along with main motor")."""
+
+
+def companion_inputs(name: str, base: dict) -> dict:
+    """The inputs of companion run ``name`` (:data:`COMPANIONS`) given its scenario's ``base`` inputs."""
+    _, extra = COMPANIONS[name]
+    return {**base, **extra()}
+
+
+def evidence_values(results: dict) -> dict[str, float]:
+    """The flat values the claims read from runs: ``RUN:METRIC`` for every run of ``results``
+    (the three scenarios and any :data:`COMPANIONS`), and what the claims derive from frames:
+    ``regen:neg_slip_share`` and ``regen:neg_slip_left_out`` (:func:`negative_slip`),
+    ``RUN:ripple_aux_nm`` for the plug runs (:func:`after_first_swing` of the plugged torque),
+    ``RUN:friction_share`` (the reserve brake's share of the kinetic energy) and
+    ``hybrid:decel_cmd`` (the hybrid's deceleration command, an input)."""
+    out: dict[str, float] = {}
+    for run, res in results.items():
+        out.update({f"{run}:{m}": float(v) for m, v in res.metrics.items()})
+        m = res.metrics
+        out[f"{run}:friction_share"] = m["energy_mech_brake_j"] / m["energy_kinetic_at_brake_j"]
+        if res.scenario == "plug":
+            out[f"{run}:ripple_aux_nm"] = after_first_swing(res, "T_e_aux_Nm")[0]
+    if "regen" in results:
+        out["regen:neg_slip_share"], out["regen:neg_slip_left_out"] = negative_slip(results["regen"])
+    if "hybrid" in results:
+        out["hybrid:decel_cmd"] = float(results["hybrid"].parameters["foc.decel_cmd"])
+    return out
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One qualitative claim of the thesis and how a run decides it.
+
+    ``parts(e)`` gives each stated part and whether it holds, from the evidence values ``e``
+    (:func:`evidence_values`); ``evidence(e)`` whether the run is evidence for the claim at all
+    (``condition`` says when, in words); ``numbers(e)`` the evidence text. ``runs``: the runs it
+    reads (companions included); ``metrics``: the ``RUN:METRIC`` values it is decided by (for the
+    Morris screening of what decides it); ``friction``: the run whose reserve-brake share of the
+    kinetic energy the claim states, if it is judged with the reserve brake.
+    """
+
+    key: str
+    claim: str
+    thesis: str
+    quote: str
+    rule: str
+    parts: Callable[[dict], list[tuple[str, bool | None]]]
+    numbers: Callable[[dict], str]
+    metrics: tuple[str, ...]
+    condition: str = ""
+    evidence: Callable[[dict], bool] = lambda e: True
+    grade: Callable[[dict, list], str] | None = None
+    kind: str = "substantive"
+    reason: str = ""
+    friction: str = ""
+
+    @property
+    def runs(self) -> tuple[str, ...]:
+        """The runs this claim reads."""
+        return tuple(dict.fromkeys(m.split(":")[0] for m in self.metrics))
+
+    def judge(self, e: dict) -> tuple[str, str]:
+        """``(status, evidence text)`` of this claim from the evidence values ``e``; a part that
+        is ``None`` is not evidence in this run and is left out (all left out: not evidence)."""
+        if any(not math.isfinite(e.get(m, math.nan)) for m in self.metrics) or not self.evidence(e):
+            return NOT_EVIDENCE, f"not evidence: {self.condition}" if self.condition else NOT_EVIDENCE
+        parts = self.parts(e)
+        judged = [(p, ok) for p, ok in parts if ok is not None]
+        if not judged:
+            return NOT_EVIDENCE, f"not evidence: {self.condition}"
+        st = self.grade(e, judged) if self.grade else status(judged)
+        text = self.numbers(e)
+        if len(parts) > 1:
+            verdict = {True: "holds", False: "fails", None: "not evidence"}
+            text += "; " + "; ".join(f"{p}: {verdict[ok]}" for p, ok in parts)
+        return st, text
+
+
+def _charges(e: dict, run: str) -> bool:
+    return -e[f"{run}:i_batt_peak_charge_a"] > CHARGES_A
+
+
+def _slip_grade(e: dict, parts: list) -> str:
+    neg = e["regen:neg_slip_share"]
+    return "full" if neg == 1.0 else ("partial" if neg > 0.5 else "not reproduced")
+
+
+def _kj(e: dict, key: str) -> str:
+    return f"{N(e[key] / 1e3):.2f} kJ"
+
+
+CLAIMS: tuple[Claim, ...] = (
+    Claim(
+        "plug_faster",
+        "Plug braking stops faster than regenerative braking",
+        "§3.4",
+        "the plug braking retards the vehicle in a shorter duration in comparison to regenerative braking",
+        "full if the plug braking duration is the shorter",
+        lambda e: [("shorter", e["plug:braking_duration_s"] < e["regen:braking_duration_s"])],
+        lambda e: (
+            f"braking {N(e['plug:braking_duration_s']):.3f} s (plug) vs "
+            f"{N(e['regen:braking_duration_s']):.3f} s (regen)"
+        ),
+        ("plug:braking_duration_s", "regen:braking_duration_s"),
+        kind="setup",
+        reason="the plug scenario brakes the bare 3-hp rotor (machine_aux.J) against a constant load, "
+        "the regen scenario the whole vehicle seen at the main motor's shaft: the inertias differ about "
+        "80-fold, so the set-up decides the comparison, not the braking methods",
+    ),
+    Claim(
+        "plug_draws",
+        "Plugging draws energy from the battery (none is regenerated)",
+        "§3.2.2",
+        "the average value of current is positive and hence the power developed during this braking "
+        "is wasted in the machine itself",
+        f"{ENERGY_RULE}: full if it is negative",
+        lambda e: [("draws net energy", e["plug:energy_to_battery_j"] < 0.0)],
+        lambda e: f"net {_kj(e, 'plug:energy_to_battery_j')} to the battery while plugging",
+        ("plug:energy_to_battery_j",),
+    ),
+    Claim(
+        "neg_slip",
+        "Regenerative braking runs at negative slip",
+        "§3.3.3 (Fig. 3.14)",
+        "the machine is operating with a negative slip which indicates regeneration",
+        "full if slip < 0 in every counted sample, partial if in more than half; the share of "
+        "the stop left out is stated",
+        lambda e: [("negative slip", e["regen:neg_slip_share"] == 1.0)],
+        lambda e: (
+            f"slip < 0 in {N(100 * e['regen:neg_slip_share']):.1f} % of the braking samples with "
+            f"T_e < 0 and the field turning; left out: {N(100 * e['regen:neg_slip_left_out']):.1f} % of "
+            "the stop (field at rest, slip undefined)"
+        ),
+        ("regen:neg_slip_share",),
+        condition="the field turns in some braking sample with T_e < 0 (the slip has a sign)",
+        grade=_slip_grade,
+    ),
+    Claim(
+        "regen_returns",
+        "Regenerative braking returns energy (SOC rises)",
+        "§3.3.3 (Fig. 3.19)",
+        "The rise in SOC from 99.89 % to 99.95 % during braking (Fig. 3.19) also indicates regeneration.",
+        f"{ENERGY_RULE}: full if it is positive",
+        lambda e: [("returns net energy", e["regen:energy_to_battery_j"] > 0.0)],
+        lambda e: (
+            f"net {_kj(e, 'regen:energy_to_battery_j')} to the battery, SOC change "
+            f"{N(e['regen:soc_end_pct'] - e['regen:soc_start_pct']):+.4f} points"
+        ),
+        ("regen:energy_to_battery_j",),
+        friction="regen",
+    ),
+    Claim(
+        "hybrid_shorter",
+        "Hybrid braking shortens the stop compared with regeneration alone",
+        "§4.3 (Fig. 4.2)",
+        "the retardation of the machine is improved and the braking duration is decreased",
+        "full if the hybrid braking duration is the shorter",
+        lambda e: [("shorter", e["hybrid:braking_duration_s"] < e["regen:braking_duration_s"])],
+        lambda e: (
+            f"braking {N(e['hybrid:braking_duration_s']):.3f} s (hybrid) vs "
+            f"{N(e['regen:braking_duration_s']):.3f} s (regen)"
+        ),
+        ("hybrid:braking_duration_s", "regen:braking_duration_s"),
+    ),
+    Claim(
+        "hybrid_torque",
+        "Hybrid braking has the larger peak braking torque",
+        "§4.3 (Fig. 4.3)",
+        "the retardation of the machine is improved",
+        "full if the hybrid peak braking torque is the more negative",
+        lambda e: [("larger", e["hybrid:torque_peak_braking_nm"] < e["regen:torque_peak_braking_nm"])],
+        lambda e: (
+            f"{N(e['hybrid:torque_peak_braking_nm']):.0f} N m (hybrid) vs "
+            f"{N(e['regen:torque_peak_braking_nm']):.0f} N m (regen)"
+        ),
+        ("hybrid:torque_peak_braking_nm", "regen:torque_peak_braking_nm"),
+    ),
+    Claim(
+        "hybrid_charge",
+        "Hybrid braking reduces the peak battery charge current",
+        "§4.3 (Fig. 4.5)",
+        "the magnitude of the negative currents produced by regenerative braking beyond the maximum "
+        "limits of the machine are reduced in magnitude",
+        "full if the hybrid peak charge current is the smaller in magnitude",
+        lambda e: [("smaller", abs(e["hybrid:i_batt_peak_charge_a"]) < abs(e["regen:i_batt_peak_charge_a"]))],
+        lambda e: (
+            f"{N(e['hybrid:i_batt_peak_charge_a']):.1f} A (hybrid) vs "
+            f"{N(e['regen:i_batt_peak_charge_a']):.1f} A (regen)"
+        ),
+        ("hybrid:i_batt_peak_charge_a", "regen:i_batt_peak_charge_a"),
+        condition=f"both the hybrid and regeneration alone charge the battery (peak charge current "
+        f"beyond {CHARGES_A:g} A); a hybrid that never charges says nothing about reducing the "
+        "charge current",
+        evidence=lambda e: _charges(e, "hybrid") and _charges(e, "regen"),
+    ),
+    Claim(
+        "hybrid_regenerates",
+        "Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
+        "§4.3 (Figs 4.6–4.7)",
+        "since the net battery current during braking is negative, there is regeneration of power "
+        "into the battery … In comparison to regenerative braking used alone, the percentage change "
+        "in SOC after braking has been reduced with hybrid braking.",
+        f"{ENERGY_RULE}; parts: 'regenerates on net' (E_hybrid > 0) and 'less than regeneration "
+        f"alone' (0 < E_hybrid < E_regen); {PARTS_RULE}",
+        lambda e: [
+            ("regenerates on net", e["hybrid:energy_to_battery_j"] > 0.0),
+            (
+                "less than regeneration alone",
+                0.0 < e["hybrid:energy_to_battery_j"] < e["regen:energy_to_battery_j"]
+                if e["regen:energy_to_battery_j"] > 0.0
+                else None,
+            ),
+        ],
+        lambda e: (
+            f"net {_kj(e, 'hybrid:energy_to_battery_j')} (hybrid) vs {_kj(e, 'regen:energy_to_battery_j')} "
+            f"(regen), SOC change {N(e['hybrid:soc_end_pct'] - e['hybrid:soc_start_pct']):+.4f} points"
+        ),
+        ("hybrid:energy_to_battery_j", "regen:energy_to_battery_j"),
+        condition="the part 'less than regeneration alone' is evidence only where regeneration alone "
+        "returns net energy (a smaller regeneration needs one)",
+        friction="hybrid",
+    ),
+    Claim(
+        "low_decel",
+        "For a low deceleration command more energy is regenerated and less used in plugging",
+        "§4.3",
+        "For low deceleration command, more energy is regenerated and less energy is used in plugging.",
+        "the hybrid at the low end of the command's plausible range (a companion run) against the "
+        f"hybrid at the sample's command; parts: 'more regenerated' (net energy to the battery larger) and "
+        f"'less used in plugging' (the auxiliary machine's loss smaller); {PARTS_RULE}",
+        lambda e: [
+            ("more regenerated", e["hybrid_low:energy_to_battery_j"] > e["hybrid:energy_to_battery_j"]),
+            ("less used in plugging", e["hybrid_low:energy_loss_aux_j"] < e["hybrid:energy_loss_aux_j"]),
+        ],
+        lambda e: (
+            f"at the low command: net {_kj(e, 'hybrid_low:energy_to_battery_j')} to the battery, "
+            f"auxiliary loss {_kj(e, 'hybrid_low:energy_loss_aux_j')}; at the sample's "
+            f"{N(e['hybrid:decel_cmd']):.0f} rad/s^2: {_kj(e, 'hybrid:energy_to_battery_j')}, "
+            f"{_kj(e, 'hybrid:energy_loss_aux_j')}"
+        ),
+        (
+            "hybrid_low:energy_to_battery_j",
+            "hybrid:energy_to_battery_j",
+            "hybrid_low:energy_loss_aux_j",
+            "hybrid:energy_loss_aux_j",
+        ),
+        condition="the sample's command is above the low end of its plausible range",
+        evidence=lambda e: e["hybrid:decel_cmd"] > _low_decel(),
+    ),
+    Claim(
+        "R_ext_damps",
+        "The external rotor resistance reduces the oscillations of plug braking",
+        "§3.2.2",
+        "the oscillations during plug braking are reduced by the use of external resistance",
+        "plugging with §4.2's external resistance (a companion run) against plugging without; parts: "
+        "'first swing' (the peak braking torque smaller in magnitude) and 'after the first swing' (the "
+        f"torque's pulsation about its trend from {T_SWING:g} s to the stop smaller); {PARTS_RULE}",
+        lambda e: [
+            ("first swing", abs(e["plug_R:torque_peak_braking_nm"]) < abs(e["plug:torque_peak_braking_nm"])),
+            ("after the first swing", e["plug_R:ripple_aux_nm"] < e["plug:ripple_aux_nm"]),
+        ],
+        lambda e: (
+            f"peak {N(e['plug_R:torque_peak_braking_nm']):.1f} N m with, "
+            f"{N(e['plug:torque_peak_braking_nm']):.1f} N m without; pulsation after the first swing "
+            f"{N(e['plug_R:ripple_aux_nm']):.2f} N m with, {N(e['plug:ripple_aux_nm']):.2f} N m without"
+        ),
+        (
+            "plug_R:torque_peak_braking_nm",
+            "plug:torque_peak_braking_nm",
+            "plug_R:ripple_aux_nm",
+            "plug:ripple_aux_nm",
+        ),
+        condition="both plug runs last beyond the first swing",
+    ),
+    Claim(
+        "like_mechanical",
+        "The auxiliary motor brakes like a mechanical brake used along with the main motor",
+        "§5.1",
+        "The use of auxiliary motor along with main motor shows similar braking performance as that of "
+        "mechanical braking used along with main motor.",
+        f"full if the hybrid's braking duration is at most {100 * SIMILAR:g} % longer than that of "
+        "regeneration with the reserve (friction) brake taking over where the main motor can no longer "
+        "regenerate (a companion run, foc.regen_bound = power): similar, or better",
+        lambda e: [
+            (
+                "similar or shorter braking duration",
+                e["hybrid:braking_duration_s"] <= (1.0 + SIMILAR) * e["regen_reserve:braking_duration_s"],
+            )
+        ],
+        lambda e: (
+            f"braking {N(e['hybrid:braking_duration_s']):.3f} s (hybrid) vs "
+            f"{N(e['regen_reserve:braking_duration_s']):.3f} s (regeneration + friction brake)"
+        ),
+        ("hybrid:braking_duration_s", "regen_reserve:braking_duration_s"),
+        friction="regen_reserve",
+    ),
+)
+"""The claims, in the order of the tables."""
+
+
+def claim_keys() -> tuple[str, ...]:
+    """The keys of :data:`CLAIMS`."""
+    return tuple(c.key for c in CLAIMS)
+
+
+def companion_runs(results: dict, engine: str = "scipy", rtol: float | None = None) -> dict:
+    """``results`` with every :data:`COMPANIONS` run added that it lacks, each at its scenario's
+    inputs in ``results`` (``engine``, ``rtol``: passed to :func:`hbrake.scenarios.run`)."""
+    from hbrake import scenarios
+
+    out = dict(results)
+    for name, (scenario, _) in COMPANIONS.items():
+        if name not in out:
+            base = results[scenario].parameters
+            out[name] = scenarios.run(scenario, companion_inputs(name, base), engine=engine, rtol=rtol)
+    return out
+
+
+def judge_all(e: dict) -> dict[str, tuple[str, str]]:
+    """Every claim's ``(status, evidence text)`` from the evidence values ``e``."""
+    return {c.key: c.judge(e) for c in CLAIMS}
+
+
+def claims(results: dict, engine: str = "scipy", rtol: float | None = None) -> pd.DataFrame:
+    """Replication status of each qualitative claim of the thesis (:data:`CLAIMS`), from our runs.
 
     Parameters
     ----------
     results : dict
-        Scenario name to :class:`hbrake.scenarios.Result`, as above.
+        ``plug``, ``regen`` and ``hybrid`` to :class:`hbrake.scenarios.Result`, and any of
+        :data:`COMPANIONS` already run (the others are run here with ``engine`` and ``rtol``).
+    engine, rtol
+        For the companion runs.
 
     Returns
     -------
     pandas.DataFrame
-        One row per claim: ``claim``, ``thesis``, ``evidence``, ``rule``, ``status``.
+        One row per claim: ``key``, ``claim``, ``thesis`` (where), ``kind``, ``condition`` (when a
+        run is evidence), ``evidence`` (our numbers), ``rule``, ``status`` (:data:`STATUSES`),
+        ``reason`` (why a ``setup`` claim is decided by the set-up).
     """
-    p, r, h = (results[s].metrics for s in ("plug", "regen", "hybrid"))
-    E_p, E_r, E_h = (x["energy_to_battery_j"] for x in (p, r, h))
-    neg, left_out = negative_slip(results["regen"])
+    e = evidence_values(companion_runs(results, engine, rtol))
     rows = []
+    for c in CLAIMS:
+        st, text = c.judge(e)
+        rows.append((c.key, c.claim, c.thesis, c.kind, c.condition, text, c.rule, st, c.reason))
+    cols = ["key", "claim", "thesis", "kind", "condition", "evidence", "rule", "status", "reason"]
+    return pd.DataFrame(rows, columns=cols)
 
-    def add(claim, where, numbers, rule_text, parts, st=None):
-        rows.append((claim, where, _evidence(numbers, parts), rule_text, st or status(parts)))
 
-    dsoc = {k: x["soc_end_pct"] - x["soc_start_pct"] for k, x in (("regen", r), ("hybrid", h))}
-    add(
-        "Plug braking stops faster than regenerative braking",
-        "§3.4",
-        f"braking {N(p['braking_duration_s']):.3f} s (plug) vs {N(r['braking_duration_s']):.3f} s (regen)",
-        "full if the plug braking duration is the shorter",
-        [("shorter", p["braking_duration_s"] < r["braking_duration_s"])],
-    )
-    add(
-        "Plugging draws energy from the battery (none is regenerated)",
-        "§3.2.2",
-        f"net {N(E_p / 1e3):.2f} kJ to the battery while plugging",
-        f"{ENERGY_RULE}: full if it is negative",
-        [("draws net energy", E_p < 0.0)],
-    )
-    add(
-        "Regenerative braking runs at negative slip",
-        "§3.3.3 (Fig. 3.14)",
-        f"slip < 0 in {N(100 * neg):.1f} % of the braking samples with T_e < 0 and the field turning; "
-        f"left out: {N(100 * left_out):.1f} % of the stop (field at rest, slip undefined)",
-        "full if slip < 0 in every counted sample, partial if in more than half; the share of "
-        "the stop left out is stated",
-        [("negative slip", neg == 1.0)],
-        "full" if neg == 1.0 else ("partial" if neg > 0.5 else "not reproduced"),
-    )
-    add(
-        "Regenerative braking returns energy (SOC rises)",
-        "§3.3.3 (Fig. 3.19)",
-        f"net {N(E_r / 1e3):.2f} kJ to the battery, SOC change {N(dsoc['regen']):+.4f} points",
-        f"{ENERGY_RULE}: full if it is positive",
-        [("returns net energy", E_r > 0.0)],
-    )
-    add(
-        "Hybrid braking shortens the stop compared with regeneration alone",
-        "§4.3 (Fig. 4.2)",
-        f"braking {N(h['braking_duration_s']):.3f} s (hybrid) vs {N(r['braking_duration_s']):.3f} s (regen)",
-        "full if the hybrid braking duration is the shorter",
-        [("shorter", h["braking_duration_s"] < r["braking_duration_s"])],
-    )
-    add(
-        "Hybrid braking has the larger peak braking torque",
-        "§4.3 (Fig. 4.3)",
-        f"{N(h['torque_peak_braking_nm']):.0f} N m (hybrid) vs "
-        f"{N(r['torque_peak_braking_nm']):.0f} N m (regen)",
-        "full if the hybrid peak braking torque is the more negative",
-        [("larger", h["torque_peak_braking_nm"] < r["torque_peak_braking_nm"])],
-    )
-    add(
-        "Hybrid braking reduces the peak battery charge current",
-        "§4.3 (Fig. 4.5)",
-        f"{N(h['i_batt_peak_charge_a']):.1f} A (hybrid) vs {N(r['i_batt_peak_charge_a']):.1f} A (regen)",
-        "full if the hybrid peak charge current is the smaller in magnitude",
-        [("smaller", abs(h["i_batt_peak_charge_a"]) < abs(r["i_batt_peak_charge_a"]))],
-    )
-    add(
-        "Hybrid braking still regenerates on net (SOC rises), less than regeneration alone",
-        "§4.3 (Figs 4.6–4.7)",
-        f"net {N(E_h / 1e3):.2f} kJ (hybrid) vs {N(E_r / 1e3):.2f} kJ (regen), SOC change "
-        f"{N(dsoc['hybrid']):+.4f} points",
-        f"{ENERGY_RULE}; parts: 'regenerates on net' (E_hybrid > 0) and 'less than regeneration "
-        f"alone' (0 < E_hybrid < E_regen: a smaller regeneration needs one); {PARTS_RULE}",
-        [("regenerates on net", E_h > 0.0), ("less than regeneration alone", 0.0 < E_h < E_r)],
-    )
-    return pd.DataFrame(rows, columns=["claim", "thesis", "evidence", "rule", "status"])
+def counted(table: pd.DataFrame) -> pd.DataFrame:
+    """The claims a count counts: substantive ones whose run is evidence."""
+    return table[(table["kind"] == "substantive") & (table["status"] != NOT_EVIDENCE)]

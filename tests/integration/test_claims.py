@@ -1,11 +1,12 @@
 """Replication status of the thesis's claims (hbrake.thesis.claims)."""
 
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 from hbrake.scenarios import SCENARIOS, run
-from hbrake.thesis import ENERGY_RULE, STATUSES, claims, negative_slip, status
+from hbrake.thesis import CLAIMS, ENERGY_RULE, STATUSES, claims, companion_runs, negative_slip, status
 
 RETURNS = "Regenerative braking returns energy (SOC rises)"
 PLUGGING = "Plugging draws energy from the battery (none is regenerated)"
@@ -15,7 +16,8 @@ SLIP = "Regenerative braking runs at negative slip"
 
 @pytest.fixture(scope="module")
 def results():
-    return {s: run(s) for s in SCENARIOS}
+    """The three scenarios and the claims' companion runs."""
+    return companion_runs({s: run(s) for s in SCENARIOS})
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +36,7 @@ def _status(results, claim):
 
 
 def test_every_claim_has_a_status_evidence_and_rule(table):
-    assert len(table) == 8
+    assert len(table) == len(CLAIMS) and table.key.is_unique
     assert set(table.status) <= set(STATUSES)
     assert table.evidence.str.len().min() > 10
     assert table.rule.str.len().min() > 10
@@ -99,3 +101,26 @@ def test_negative_slip_states_the_share_it_leaves_out(results, table):
     evidence = table.set_index("claim").evidence[SLIP]
     assert f"left out: {100 * left_out:.1f} % of the stop" in evidence
     assert f"slip < 0 in {100 * neg:.1f} %" in evidence
+
+
+def test_every_claim_quotes_the_thesis_verbatim(table):
+    """A claim's quote is the thesis's words (fragments joined by " … ")."""
+    thesis_txt = Path(__file__).resolve().parents[3] / "shared" / "thesis" / "thesis.txt"
+    if not thesis_txt.is_file():
+        pytest.skip("the thesis text is not beside the checkout")
+    text = " ".join(thesis_txt.read_text(encoding="utf-8").split())
+    for c in CLAIMS:
+        for fragment in c.quote.split(" … "):
+            assert " ".join(fragment.split()) in text, (c.key, fragment)
+
+
+def test_companion_runs_differ_from_their_scenario_only_by_their_inputs(results):
+    from hbrake.thesis import COMPANIONS, companion_inputs
+
+    for name, (scenario, _) in COMPANIONS.items():
+        base = results[scenario].parameters
+        extra = {k: v for k, v in companion_inputs(name, base).items() if base.get(k) != v}
+        assert extra and {k: results[name].parameters[k] for k in extra} == extra
+        assert {k: v for k, v in results[name].parameters.items() if k not in extra} == {
+            k: v for k, v in base.items() if k not in extra
+        }

@@ -174,19 +174,89 @@ def test_share_leaves_out_failed_samples():
     assert math.isnan(robustness.share(pd.Series([], dtype=object))["share"])
 
 
+def _defaults(key: str) -> pd.DataFrame:
+    c = next(c for c in thesis.CLAIMS if c.key == key)
+    return pd.DataFrame({"key": [key], "claim": [c.claim], "kind": [c.kind], "status": ["full"]})
+
+
 def test_claim_shares_count_full_only_and_keep_contrary_apart():
     frame = pd.DataFrame(
         {
             "space": ["plausible"] * 4 + ["foc.regen_bound=none"] * 2,
             "status": ["ok", "ok", "ok", "failed", "ok", "ok"],
-            "claim:0": ["full", "partial", "full", None, "not reproduced", "not reproduced"],
+            "claim:hybrid_shorter": ["full", "partial", "full", None, "not reproduced", "not reproduced"],
         }
     )
-    defaults = pd.DataFrame({"claim": ["c0"], "status": ["full"]})
-    out = robustness.claim_shares(frame, defaults).iloc[0]
+    out = robustness.claim_shares(frame, _defaults("hybrid_shorter")).iloc[0]
     assert (out["full_k"], out["full_n"]) == (2, 3)
     assert out["partial_share"] == pytest.approx(1 / 3)
     assert out["full at foc.regen_bound=none"] == 0.0
+
+
+def test_not_evidence_counts_neither_for_nor_against():
+    """The review's defect: a hybrid that never charges the battery counted as reducing its charge
+    current. Such samples are *not evidence*: out of the share, and the evidence share says so."""
+    frame = pd.DataFrame(
+        {
+            "space": ["plausible"] * 5,
+            "status": ["ok"] * 5,
+            "claim:hybrid_charge": ["full", "not evidence", "not evidence", "not evidence", "not reproduced"],
+        }
+    )
+    out = robustness.claim_shares(frame, _defaults("hybrid_charge")).iloc[0]
+    assert (out["full_k"], out["full_n"]) == (1, 2)  # counted as full it would be 4 of 5
+    assert out["evidence_share"] == pytest.approx(2 / 5)
+    text = robustness.conditional(out)
+    assert "of the samples where it is evidence, which are 40 % of the space" in text
+
+
+def test_a_hybrid_that_never_charges_is_not_evidence():
+    """Judged from the runs' values: a peak charge current of round-off size (1e-12 A) is not
+    charging, so the claim is not evidence; a real charge current is judged."""
+    claim = next(c for c in thesis.CLAIMS if c.key == "hybrid_charge")
+    e = {"hybrid:i_batt_peak_charge_a": -1e-12, "regen:i_batt_peak_charge_a": -50.0}
+    assert claim.judge(e)[0] == thesis.NOT_EVIDENCE
+    assert claim.judge({**e, "hybrid:i_batt_peak_charge_a": -30.0})[0] == "full"
+    assert claim.judge({**e, "hybrid:i_batt_peak_charge_a": -60.0})[0] == "not reproduced"
+
+
+def test_a_part_that_is_not_evidence_is_left_out():
+    claim = next(c for c in thesis.CLAIMS if c.key == "hybrid_regenerates")
+    e = {"hybrid:energy_to_battery_j": -1.0, "regen:energy_to_battery_j": -2.0, "hybrid:soc_end_pct": 1.0}
+    e["hybrid:soc_start_pct"] = 1.0
+    st, text = claim.judge(e)
+    assert st == "not reproduced" and "less than regeneration alone: not evidence" in text
+    assert (
+        claim.judge({**e, "regen:energy_to_battery_j": 2.0, "hybrid:energy_to_battery_j": 1.0})[0] == "full"
+    )
+
+
+def test_setup_claims_are_shown_and_not_counted():
+    table = pd.DataFrame(
+        {"kind": ["setup", "substantive", "substantive"], "status": ["full", "full", "not evidence"]}
+    )
+    assert len(thesis.counted(table)) == 1
+    setup = [c for c in thesis.CLAIMS if c.kind == "setup"]
+    assert setup and all(len(c.reason) > 40 for c in setup)
+
+
+def test_a_choice_that_moves_a_share_by_more_than_20_points_decides_it():
+    n = 40
+    frame = pd.DataFrame(
+        {
+            "space": ["plausible"] * n,
+            "status": ["ok"] * n,
+            "foc.regen_bound": ["omega_e", "power"] * (n // 2),
+            "foc.voltage_limit": ["off"] * (n // 2) + ["on"] * (n // 2),
+            "claim:regen_returns": ["not reproduced", "full"] * (n // 2),
+        }
+    )
+    table = robustness.by_choice(frame, "regen_returns", list(robustness.CHOICES))
+    dec = robustness.deciding(table)
+    assert set(dec) == {"foc.regen_bound"}
+    assert dec["foc.regen_bound"] == (0.0, "omega_e", 1.0, "power")
+    assert "decided by `foc.regen_bound`" in robustness.decided_sentence("c", dec)
+    assert "no choice" in robustness.decided_sentence("c", {})
 
 
 # --- the stored sweeps reproduce ----------------------------------------------------------
