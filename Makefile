@@ -141,8 +141,15 @@ clean:
 # The stored sweeps of the robustness chapter (book/robustness.ipynb): Morris and Sobol' per
 # scenario, the claims table over the plausible space (hbrake.robustness.main), then the
 # calibration on them (hbrake.calibration.main), under data/sweeps/ with manifests; measured
-# time in the README. Not part of `make test`.
+# time in the README. Not part of `make test`. Refuses a tree with uncommitted changes (the manifests
+# record the commit they were made at).
 .PHONY: sweeps
 sweeps: $(VENV)/.installed
-	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.robustness --out data/sweeps
-	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.calibration --out data/sweeps
+	@if [ -n "$$(git status --porcelain --untracked-files=no)" ]; then \
+	  echo "make sweeps: the tree has uncommitted changes (git status); commit them first, so that the manifests name a clean commit" >&2; \
+	  exit 2; \
+	fi
+	@start=$$(date +%s); \
+	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.robustness --out data/sweeps; \
+	PYTHONPATH=$(CURDIR) $(PY) -m hbrake.calibration --out data/sweeps; \
+	echo "make sweeps: done in $$(( $$(date +%s) - start )) s"

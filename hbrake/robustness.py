@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hbrake import assumptions, scenarios, thesis
+from hbrake import assumptions, scenarios, simulate, thesis
 from hbrake._sweep_design import Factor, factors, sample_table
 from hbrake._validate import exit_with
 from hbrake.display import Number as N
@@ -736,8 +736,11 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
     sweep._write_json(sweep.manifest_path(path), doc)
 
 
-MORRIS_R = {"plug": 12, "regen": 10, "hybrid": 8}
+MORRIS_R = {"plug": 20, "regen": 20, "hybrid": 20}
 """Morris trajectories per scenario (``make sweeps``)."""
+ENGINE = "idaklu"
+"""The engine of the stored sweeps: the compiled one, tested to agree with the reference within
+0.1 % on every variant (``tests/integration/test_idaklu.py``), at its default tolerance."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -746,21 +749,32 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m hbrake.robustness", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=SWEEPS_DIR)
-    ap.add_argument("--n", type=int, default=256, help="samples of the plausible space (claims)")
+    ap.add_argument("--n", type=int, default=1100, help="samples of the plausible space (claims)")
     ap.add_argument("--contrary-n", type=int, default=24, help="samples per contrary choice")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=10)
-    ap.add_argument("--sobol-n", type=int, default=64, help="Saltelli base samples (plug, regen)")
-    ap.add_argument("--sobol-n-hybrid", type=int, default=32, help="Saltelli base samples (hybrid)")
+    ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base samples per scenario")
+    ap.add_argument("--engine", default=ENGINE, choices=simulate.ENGINES)
     a = ap.parse_args(argv)
     a.out.mkdir(parents=True, exist_ok=True)
-    rtol = 1e-6
+    engine = a.engine
+    rtol = simulate.DEFAULT_RTOL[engine]
     t0 = time.perf_counter()
     for s in SCENARIO_ORDER:
         out = a.out / f"morris_{s}.parquet"
         for p in (out, sweep.manifest_path(out)):
             p.unlink(missing_ok=True)
-        sweep.run(s, "morris", MORRIS_R[s], a.seed, out=out, workers=a.workers, rtol=rtol, space="plausible")
+        sweep.run(
+            s,
+            "morris",
+            MORRIS_R[s],
+            a.seed,
+            out=out,
+            workers=a.workers,
+            engine=engine,
+            rtol=rtol,
+            space="plausible",
+        )
         print(f"morris {s}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     for s in SCENARIO_ORDER:
         mt = sweep.morris(sweep.load(a.out / f"morris_{s}.parquet"))
@@ -771,23 +785,24 @@ def main(argv: list[str] | None = None) -> int:
         sweep.run(
             s,
             "saltelli",
-            a.sobol_n_hybrid if s == "hybrid" else a.sobol_n,
+            a.sobol_n,
             a.seed,
             vary=keep,
             out=out,
             workers=a.workers,
+            engine=engine,
             rtol=rtol,
             space="plausible",
         )
         print(f"sobol {s} on {keep}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     started = sweep._now()
-    frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, rtol=rtol)
+    frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, engine=engine, rtol=rtol)
     spec = {
         "design": "lhs",
         "n": a.n,
         "contrary_n": a.contrary_n,
         "seed": a.seed,
-        "engine": "scipy",
+        "engine": engine,
         "rtol": rtol,
     }
     write_claims(frame, a.out, spec, started)
