@@ -28,6 +28,7 @@ from hbrake.thesis import (
     STATUSES,
     VERDICTS,
     compare,
+    counted,
     free_acceleration_metrics,
     negative_slip,
     substantive,
@@ -162,8 +163,13 @@ def claim_counts(status: Mapping[str, pd.DataFrame]) -> dict[str, int]:
     """``n_claims_<full|partial|not>_<variant>``: how many claims have each status."""
     out = {}
     for v in VARIANTS:
-        c = status[v].status.value_counts()
-        for s, k in (("full", "full"), ("partial", "partial"), ("not reproduced", "not")):
+        c = status[v][status[v]["kind"] == "substantive"].status.value_counts()
+        for s, k in (
+            ("full", "full"),
+            ("partial", "partial"),
+            ("not reproduced", "not"),
+            ("not evidence", "noev"),
+        ):
             out[f"n_claims_{k}_{v}"] = int(c.get(s, 0))
     return out
 
@@ -186,14 +192,19 @@ def scorecard_values(
     Returns
     -------
     dict
-        ``intro_n_claims`` and ``intro_n_<full|partial|not_reproduced>`` (claims);
+        ``intro_n_claims`` (all), ``intro_n_setup`` (decided by the set-up, not counted),
+        ``intro_n_counted`` (substantive and evidence) and
+        ``intro_n_<full|partial|not_reproduced|not_evidence>`` (the substantive claims' statuses);
         ``intro_n_rows``, ``intro_n_inputs``, ``intro_n_identities`` and ``intro_n_substantive``
         (thesis rows by kind); ``intro_n_sub_<compared|reproduced|qualitative|not_reproduced>``
         (verdicts of the substantive rows); ``intro_slip_left_out_pct``; ``intro_q_factor``.
     """
-    counts = status.status.value_counts()
+    subst = status[status["kind"] == "substantive"]
+    counts = subst.status.value_counts()
     out: dict[str, int | float] = {f"intro_n_{s.replace(' ', '_')}": int(counts.get(s, 0)) for s in STATUSES}
     out["intro_n_claims"] = len(status)
+    out["intro_n_setup"] = int((status["kind"] == "setup").sum())
+    out["intro_n_counted"] = len(counted(status))
     k = kind_counts(comparison)
     out["intro_n_rows"] = len(comparison)
     out["intro_n_inputs"] = k["n_kind_simulation_input"]

@@ -755,6 +755,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base samples per scenario")
     ap.add_argument("--engine", default=ENGINE, choices=simulate.ENGINES)
+    ap.add_argument("--morris-r", type=int, default=None, help="Morris trajectories (default: MORRIS_R)")
     a = ap.parse_args(argv)
     a.out.mkdir(parents=True, exist_ok=True)
     engine = a.engine
@@ -767,7 +768,7 @@ def main(argv: list[str] | None = None) -> int:
         sweep.run(
             s,
             "morris",
-            MORRIS_R[s],
+            a.morris_r or MORRIS_R[s],
             a.seed,
             out=out,
             workers=a.workers,
