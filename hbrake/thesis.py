@@ -676,6 +676,9 @@ class Claim:
             return NOT_EVIDENCE, f"not evidence: {self.condition}"
         st = self.grade(e, judged) if self.grade else status(judged)
         text = self.numbers(e)
+        share = e.get(f"{self.friction}:friction_share", 0.0) if self.friction else 0.0
+        if share > 0.0:
+            text += f"; the friction brake took {N(100 * share):.1f} % of the kinetic energy"
         if len(parts) > 1:
             verdict = {True: "holds", False: "fails", None: "not evidence"}
             text += "; " + "; ".join(f"{p}: {verdict[ok]}" for p, ok in parts)
