@@ -433,7 +433,7 @@ def calibrate(
     jac = np.asarray(best["jac"])
     at_best = {s: robustness.inputs_of(s, best["point"]) for s in robustness.SCENARIO_ORDER}
     claims_best = thesis.claims(
-        {s: scenarios.run(s, p, rtol=rtol, engine=engine) for s, p in at_best.items()}
+        {s: scenarios.run(s, p, rtol=rtol, engine=engine) for s, p in at_best.items()}, engine, rtol
     )
     summary = {
         "fit_rows": pb.fit_rows,
