@@ -151,10 +151,12 @@ def claims_table(status: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
         {
             "claim": st["default"].claim,
             "thesis": st["default"].thesis,
+            "kind": st["default"].kind,
             "status (default)": st["default"].status,
             "status (thesis coupling)": st["thesis"].status,
             "evidence (default)": st["default"].evidence,
             "rule": st["default"].rule,
+            "condition of evidence": st["default"].condition,
         }
     ).set_index("claim")
 
