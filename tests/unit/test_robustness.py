@@ -333,6 +333,23 @@ def _resimulated_claims(n: int) -> None:
 
 
 @pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_statuses_follow_from_the_stored_evidence():
+    """Every stored claim status is what the registry decides from the stored values of its run:
+    a status typed or left over from another rule would fail here."""
+    frame = robustness.load_claims()
+    ok = frame[frame.status == "ok"]
+    assert len(ok) > 0
+    for _, row in ok.iterrows():
+        e = {
+            k: float(v)
+            for k, v in row.items()
+            if ":" in k and not k.startswith(("claim:", "verdict:", "ours:"))
+        }
+        for key, (st, _) in thesis.judge_all(e).items():
+            assert row[robustness.claim_column(key)] == st, (row["space"], row["sample"], key)
+
+
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
 def test_stored_claims_sample_resimulates():
     """The reduced check of make test: one sample."""
     _resimulated_claims(1)
