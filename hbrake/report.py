@@ -29,6 +29,7 @@ from hbrake.thesis import (
     VERDICTS,
     compare,
     free_acceleration_metrics,
+    groups,
     negative_slip,
     substantive,
     thesis_values,
@@ -188,8 +189,11 @@ def scorecard_values(
     dict
         ``intro_n_claims`` and ``intro_n_<full|partial|not_reproduced>`` (claims);
         ``intro_n_rows``, ``intro_n_inputs``, ``intro_n_identities`` and ``intro_n_substantive``
-        (thesis rows by kind); ``intro_n_sub_<compared|reproduced|qualitative|not_reproduced>``
-        (verdicts of the substantive rows); ``intro_slip_left_out_pct``; ``intro_q_factor``.
+        (thesis rows by kind); ``intro_n_sub_groups`` (the groups of the substantive rows: rows
+        that are one value count once, :func:`hbrake.thesis.groups`);
+        ``intro_n_sub_<compared|reproduced|qualitative|not_reproduced>`` (verdicts of those
+        groups) and ``intro_n_sub_rows_compared`` (the compared rows they hold);
+        ``intro_slip_left_out_pct``; ``intro_q_factor``.
     """
     counts = status.status.value_counts()
     out: dict[str, int | float] = {f"intro_n_{s.replace(' ', '_')}": int(counts.get(s, 0)) for s in STATUSES}
@@ -199,8 +203,9 @@ def scorecard_values(
     out["intro_n_inputs"] = k["n_kind_simulation_input"]
     out["intro_n_identities"] = k["n_kind_model_identity"]
     out["intro_n_substantive"] = k["n_kind_substantive"]
+    out["intro_n_sub_groups"] = k["n_groups_substantive"]
     v = verdict_counts(comparison, "sub")
-    for name in ("compared", "reproduced", "qualitative", "not_reproduced"):
+    for name in ("compared", "reproduced", "qualitative", "not_reproduced", "rows_compared"):
         out[f"intro_n_sub_{name}"] = v[f"n_sub_{name}"]
     out["intro_slip_left_out_pct"] = 100.0 * float(slip_left_out)
     out["intro_q_factor"] = float(QUALITATIVE_FACTOR)
@@ -276,21 +281,40 @@ def comparison_table(c: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict_counts(c: pd.DataFrame, variant: str) -> dict[str, int]:
-    """``n_<variant>_<verdict>`` and ``n_<variant>_compared`` of the substantive rows of a
-    comparison (:func:`hbrake.thesis.substantive`): the counts the pages quote."""
+    """The counts the pages quote of the substantive rows of a comparison
+    (:func:`hbrake.thesis.substantive`), by group (:func:`hbrake.thesis.groups`: rows that are
+    one value count once, with their worst verdict) and by row.
+
+    Parameters
+    ----------
+    c : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table.
+    variant : str
+        The prefix of the names.
+
+    Returns
+    -------
+    dict
+        ``n_<variant>_<verdict>`` and ``n_<variant>_compared`` (groups);
+        ``n_<variant>_rows_<verdict>`` and ``n_<variant>_rows_compared`` (rows).
+    """
     s = substantive(c)
-    n = s.verdict.value_counts()
-    out = {f"n_{variant}_{v.replace(' ', '_')}": int(n.get(v, 0)) for v in VERDICTS}
-    out[f"n_{variant}_compared"] = int((s.verdict != "not compared").sum())
+    out = {}
+    for unit, t in (("", groups(s)), ("rows_", s)):
+        n = t.verdict.value_counts()
+        out |= {f"n_{variant}_{unit}{v.replace(' ', '_')}": int(n.get(v, 0)) for v in VERDICTS}
+        out[f"n_{variant}_{unit}compared"] = int((t.verdict != "not compared").sum())
     return out
 
 
 def kind_counts(c: pd.DataFrame) -> dict[str, int]:
     """``n_kind_<kind>``: how many thesis rows have each kind (``simulation input`` as
-    ``n_kind_simulation_input``), and ``n_kind_other`` (the rows that are not substantive)."""
+    ``n_kind_simulation_input``), ``n_kind_other`` (the rows that are not substantive) and
+    ``n_groups_substantive`` (the groups of the substantive rows, :func:`hbrake.thesis.groups`)."""
     n = c.kind.value_counts()
     out = {f"n_kind_{k.replace(' ', '_')}": int(n.get(k, 0)) for k in KINDS}
     out["n_kind_other"] = len(c) - len(substantive(c))
+    out["n_groups_substantive"] = len(groups(substantive(c)))
     return out
 
 
@@ -303,16 +327,17 @@ def kind_table(c: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict_table(cmp: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
-    """Verdict counts of the substantive rows of both variants side by side."""
+    """Verdict counts of the substantive rows of both variants side by side, by group (one
+    value, :func:`hbrake.thesis.groups`) and by row."""
     cols = {"default": "default (power coupling)", "thesis": "thesis coupling (i = i_qs)"}
-    return pd.DataFrame(
-        {
-            cols[v]: pd.Series(
-                {k: int(substantive(cmp[v]).verdict.value_counts().get(k, 0)) for k in VERDICTS}
+    out = {}
+    for v in VARIANTS:
+        s = substantive(cmp[v])
+        for unit, t in (("groups", groups(s)), ("rows", s)):
+            out[f"{cols[v]}, {unit}"] = pd.Series(
+                {k: int(t.verdict.value_counts().get(k, 0)) for k in VERDICTS}
             )
-            for v in VARIANTS
-        }
-    )
+    return pd.DataFrame(out)
 
 
 def distance(thesis: float, ours: float) -> float:

@@ -351,10 +351,29 @@ def compared_rows(defaults: pd.DataFrame) -> pd.DataFrame:
     return thesis.substantive(defaults).query("metric != ''").set_index("id")
 
 
-def split_rows(defaults: pd.DataFrame) -> tuple[list[str], list[str]]:
-    """The fixed split of the compared substantive rows: sorted by id, alternately fit, judge."""
-    ids = sorted(compared_rows(defaults).index)
-    return ids[0::2], ids[1::2]
+def split_rows(defaults: pd.DataFrame, leave_out: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
+    """The fixed split of the compared substantive rows into fit and judge rows, a group
+    (:func:`hbrake.thesis.groups`: rows that are one value) on one side: the groups sorted by
+    name and taken alternately, fit then judge.
+
+    Parameters
+    ----------
+    defaults : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table (its verdicts do not matter).
+    leave_out : tuple of str
+        Ids of rows in neither half (the calibration's thesis inconsistencies).
+
+    Returns
+    -------
+    tuple of list of str
+        The fit rows and the judge rows, each sorted by id.
+    """
+    rows = compared_rows(defaults).drop(index=list(leave_out), errors="ignore").reset_index()
+    by_group = rows.groupby(thesis.group_of(rows), sort=True)["id"]
+    halves: tuple[list[str], list[str]] = ([], [])
+    for k, (_, ids) in enumerate(by_group):
+        halves[k % 2].extend(ids)
+    return sorted(halves[0]), sorted(halves[1])
 
 
 def residuals(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:

@@ -32,6 +32,14 @@ stated value, with the verbatim quote. Columns:
     the wiring, not the model), ``model identity`` (a value any induction-machine model
     reproduces, such as zero torque at synchronous speed) or ``substantive`` (an outcome
     of the model and its inputs). The counts the book quotes count substantive rows.
+``group``
+    rows that are one value (:func:`groups`): they measure the same instant (``plug_t_stop``
+    and ``plug_t_v_restore``), or one is another less an input (``plug_braking_duration`` is
+    ``plug_t_stop`` less the brake command; an SOC change is the end level less the starting
+    SOC the scenario applies), or repeats it (``regen_torque_peak_4_3``). Empty: the row is a
+    group of its own. A group has at least two rows, of one scenario and one kind, and its
+    name is no other row's id. The counts count groups; the calibration keeps a group on one
+    side of its fit/judge split.
 
 Absolute SOC levels carry no metric: the scenarios take their initial SOC from these
 very values (``data/scenario_thesis.toml``), so comparing levels would be circular; the
@@ -71,6 +79,7 @@ COLUMNS = (
     "note",
     "kind",
     "kind_reason",
+    "group",
 )
 """Columns of ``data/thesis_values.csv``, in order."""
 
@@ -148,6 +157,8 @@ ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01,
 QUALITATIVE_FACTOR = 2.0
 
 VERDICTS = ("reproduced", "qualitative", "not reproduced", "not compared")
+
+_GROUP = re.compile(r"^[a-z][a-z0-9_]*$")
 
 _EXPR = re.compile(r"^\s*([A-Za-z_]\w*)\s*(?:([-+])\s*([A-Za-z_]\w*)\s*)?$")
 
@@ -279,9 +290,90 @@ def thesis_values(path: Path | str | None = None) -> pd.DataFrame:
     dup = df["id"][df["id"].duplicated()]
     if len(dup):
         raise ParameterError(f"{path}: column 'id': duplicate id {dup.iloc[0]!r}")
+    _check_groups(df, path)
     df["value"] = np.array(values, dtype=float)
     df["tolerance"] = np.array(tolerances, dtype=float)
     return df
+
+
+def _check_groups(df: pd.DataFrame, path: Path) -> None:
+    """The ``group`` column's rules (module docstring); a violation names the row and the rule."""
+    ids = set(df["id"])
+    for n, row in df.iterrows():
+        g = row["group"]
+        if not g:
+            continue
+        where = f"{path}: row {n + 2} (id {row['id']!r}), column 'group': {g!r}"
+        members = df[df["group"] == g]
+        if not _GROUP.match(g):
+            raise ParameterError(f"{where} is not a lower-case name (letters, digits, '_')")
+        if len(members) < 2:
+            raise ParameterError(f"{where} has one row: leave it empty for a row of its own")
+        for col in ("scenario", "kind"):
+            first = members.iloc[0]
+            if row[col] != first[col]:
+                raise ParameterError(
+                    f"{where} joins {col} {row[col]!r} to {first['id']!r}'s {first[col]!r}: "
+                    f"a group has one {col}"
+                )
+        if g in ids and g not in set(members["id"]):
+            raise ParameterError(f"{where} is the id of a row outside the group")
+
+
+def group_of(values: pd.DataFrame) -> pd.Series:
+    """Each row's group: its ``group`` column, or its own id where that is empty.
+
+    Parameters
+    ----------
+    values : pandas.DataFrame
+        :func:`thesis_values` or :func:`compare` (columns ``id`` and ``group``).
+
+    Returns
+    -------
+    pandas.Series
+        The group name of every row, on ``values``' index.
+    """
+    return values["group"].where(values["group"] != "", values["id"])
+
+
+#: Order of the verdicts from worst to best: a group takes its worst compared member's.
+_WORST_FIRST = ("not reproduced", "qualitative", "reproduced")
+
+
+def groups(comparison: pd.DataFrame) -> pd.DataFrame:
+    """One row per group of a :func:`compare` table (or a subset of it, e.g. :func:`substantive`).
+
+    A group is one value: it is ``reproduced`` only if every compared member is, and takes the
+    worst verdict of its compared members (``not compared`` when none is).
+
+    Parameters
+    ----------
+    comparison : pandas.DataFrame
+        A :func:`compare` table or a subset of its rows.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``group``, ``scenario``, ``kind``, ``members`` (ids joined by ``", "``), ``n_rows``,
+        ``n_compared`` (members with a verdict) and ``verdict``, sorted by group.
+    """
+    out = []
+    for g, rows in comparison.groupby(group_of(comparison), sort=True):
+        seen = [v for v in rows["verdict"] if v != "not compared"]
+        verdict = min(seen, key=_WORST_FIRST.index) if seen else "not compared"
+        out.append(
+            {
+                "group": g,
+                "scenario": rows["scenario"].iloc[0],
+                "kind": rows["kind"].iloc[0],
+                "members": ", ".join(rows["id"]),
+                "n_rows": len(rows),
+                "n_compared": len(seen),
+                "verdict": verdict,
+            }
+        )
+    cols = ["group", "scenario", "kind", "members", "n_rows", "n_compared", "verdict"]
+    return pd.DataFrame(out, columns=cols)
 
 
 def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
@@ -418,7 +510,7 @@ def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = 
     bound; a zero thesis value: within :data:`ZERO_ATOL`), ``qualitative`` when ours has
     the same sign and is within a factor of 2, ``not reproduced`` otherwise. ``ratio`` is
     ours/thesis, NaN where the thesis value is 0 or there is no metric. ``rule`` states the
-    row's rule (:func:`rule`); ``kind`` and ``kind_reason`` come from the data file.
+    row's rule (:func:`rule`); ``kind``, ``kind_reason`` and ``group`` come from the data file.
 
     Parameters
     ----------
@@ -459,6 +551,7 @@ def compare(metrics_by_scenario: dict[str, dict], values: pd.DataFrame | None = 
                 "verdict": verdict,
                 "kind": r["kind"],
                 "kind_reason": r["kind_reason"],
+                "group": r["group"],
                 "rule": rule(r["reading"], float(r["value"]), tol, r["unit"], r["metric"]),
             }
         )

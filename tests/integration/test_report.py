@@ -7,7 +7,7 @@ import pytest
 
 from hbrake import report
 from hbrake.machine import thesis_table_iii
-from hbrake.thesis import KINDS, VERDICTS, substantive
+from hbrake.thesis import KINDS, VERDICTS, groups, substantive
 
 
 @pytest.fixture(scope="module")
@@ -100,18 +100,40 @@ def test_distance_and_closer():
 def test_counts_count_the_substantive_rows(cmp):
     c = cmp["default"]
     n_sub = len(substantive(c))
-    assert 0 < n_sub < len(c)
+    n_groups = len(groups(substantive(c)))
+    assert 0 < n_groups < n_sub < len(c)
     n = report.verdict_counts(c, "default")
-    assert sum(n[f"n_default_{v.replace(' ', '_')}"] for v in VERDICTS) == n_sub
-    assert n["n_default_compared"] == n_sub - n["n_default_not_compared"]
+    assert sum(n[f"n_default_rows_{v.replace(' ', '_')}"] for v in VERDICTS) == n_sub
+    assert sum(n[f"n_default_{v.replace(' ', '_')}"] for v in VERDICTS) == n_groups
+    assert n["n_default_compared"] == n_groups - n["n_default_not_compared"]
+    assert n["n_default_rows_compared"] == n_sub - n["n_default_rows_not_compared"]
     table = report.verdict_table(cmp)
-    assert list(table.index) == list(VERDICTS) and table.sum().tolist() == [n_sub] * 2
+    assert list(table.index) == list(VERDICTS) and table.sum().tolist() == [n_groups, n_sub] * 2
     k = report.kind_counts(c)
     assert sum(k[f"n_kind_{x.replace(' ', '_')}"] for x in KINDS) == len(c)
     assert k["n_kind_other"] == len(c) - n_sub == k["n_kind_simulation_input"] + k["n_kind_model_identity"]
+    assert k["n_groups_substantive"] == n_groups
     kt = report.kind_table(c)
     assert kt.loc["all", "all"] == len(c) and kt.loc["all", "substantive"] == n_sub
-    assert kt.loc["reproduced", "substantive"] == n["n_default_reproduced"]
+    assert kt.loc["reproduced", "substantive"] == n["n_default_rows_reproduced"]
+
+
+def test_counts_count_a_group_once_at_its_worst_verdict(cmp):
+    """Rows that are one value (the ``group`` column) count once; a group is reproduced only if
+    every compared member is. A copy of the table with one member of the plug stop's group
+    reproduced and the others not counts that group once, as not reproduced."""
+    c = cmp["default"].copy()
+    stop = c.group == "plug_stop"
+    assert stop.sum() == 3
+    c.loc[stop, "verdict"] = "not reproduced"
+    c.loc[c.index[stop][0], "verdict"] = "reproduced"
+    rows = report.verdict_counts(cmp["default"], "x")
+    n = report.verdict_counts(c, "x")
+    assert n["n_x_rows_reproduced"] == rows["n_x_rows_reproduced"] + 1
+    assert n["n_x_reproduced"] == rows["n_x_reproduced"]  # the group is not reproduced
+    g = groups(substantive(c)).set_index("group")
+    assert g.loc["plug_stop", "verdict"] == "not reproduced" and g.loc["plug_stop", "n_rows"] == 3
+    assert n["n_x_compared"] == rows["n_x_compared"] < n["n_x_rows_compared"]
 
 
 def test_scorecard_values(runs, cmp):
@@ -126,7 +148,9 @@ def test_scorecard_values(runs, cmp):
     )
     assert v["intro_n_inputs"] + v["intro_n_identities"] + v["intro_n_substantive"] == v["intro_n_rows"]
     n = report.verdict_counts(cmp["default"], "default")
-    assert v["intro_n_sub_compared"] == n["n_default_compared"] < v["intro_n_substantive"]
+    assert v["intro_n_sub_compared"] == n["n_default_compared"] <= v["intro_n_sub_groups"]
+    assert v["intro_n_sub_groups"] < v["intro_n_substantive"]
+    assert v["intro_n_sub_compared"] < v["intro_n_sub_rows_compared"] == n["n_default_rows_compared"]
     parts = ("reproduced", "qualitative", "not_reproduced")
     assert sum(v[f"intro_n_sub_{k}"] for k in parts) == v["intro_n_sub_compared"]
     assert 0.0 < v["intro_slip_left_out_pct"] < 100.0

@@ -184,6 +184,62 @@ def test_duplicate_id_named(tmp_path):
         thesis_values(_write(tmp_path, df))
 
 
+def _grouped(df, group, ids):
+    df.loc[df.id.isin(ids), "group"] = group
+    return df
+
+
+@pytest.mark.parametrize(
+    "edit, row_id, rule",
+    [
+        (
+            lambda df: _grouped(df, "Plug Stop", ["plug_t_stop", "plug_t_v_restore"]),
+            "plug_t_stop",
+            "'Plug Stop' is not a lower-case name",
+        ),
+        (
+            lambda df: _grouped(df, "lonely", ["plug_t_stop"]),
+            "plug_t_stop",
+            "'lonely' has one row: leave it empty",
+        ),
+        (
+            lambda df: _grouped(df, "mixed", ["plug_t_stop", "hyb_t_stop"]),
+            "hyb_t_stop",
+            "'mixed' joins scenario 'hybrid' to 'plug_t_stop''s 'plug': a group has one scenario",
+        ),
+        (
+            lambda df: _grouped(df, "kinds", ["plug_t_brake", "plug_t_stop"]),
+            "plug_t_stop",
+            "'kinds' joins kind 'substantive' to 'plug_t_brake''s 'simulation input': a group has one kind",
+        ),
+        (
+            lambda df: _grouped(df, "hyb_i_peak", ["plug_t_stop", "plug_t_v_restore"]),
+            "plug_t_stop",
+            "'hyb_i_peak' is the id of a row outside the group",
+        ),
+    ],
+)
+def test_bad_group_named(tmp_path, edit, row_id, rule):
+    df = edit(_raw())
+    n = int(df.index[df.id == row_id][0]) + 2
+    with pytest.raises(ParameterError) as exc:
+        thesis_values(_write(tmp_path, df))
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert (
+        msg.startswith(f"{tmp_path / 'bad.csv'}: row {n} (id {row_id!r}), column 'group': ") and rule in msg
+    )
+
+
+def test_groups_are_one_value(values):
+    """The groups of issue 22: the same instant, or one less an input, count once."""
+    g = values[values.group != ""].groupby("group")
+    members = {k: set(v.id) for k, v in g}
+    assert {"plug_t_stop", "plug_t_v_restore", "plug_braking_duration"} <= members["plug_stop"]
+    assert {"hyb_t_stop", "hyb_braking_duration"} <= members["hyb_stop"]
+    assert members["regen_torque_peak"] == {"regen_torque_peak", "regen_torque_peak_4_3"}
+
+
 # --- kinds and rules ------------------------------------------------------------------
 
 RISE_OR_DIP = re.compile(r"\b(?:increase[sd]?|rises?|dips?|dropped|drops?|falls?)\b", re.I)

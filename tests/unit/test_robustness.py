@@ -306,11 +306,36 @@ def test_split_is_fixed_disjoint_and_covers_the_compared_substantive_rows():
     from hbrake import thesis
 
     rows = thesis.thesis_values()
-    fake = thesis.compare({})  # every row, verdicts aside: the split depends on ids and kinds only
+    fake = thesis.compare({})  # every row, verdicts aside: the split depends on ids, kinds, groups
     fit, judge = robustness.split_rows(fake)
     subst = set(rows[(rows.kind == thesis.SUBSTANTIVE) & (rows.metric != "")].id)
     assert set(fit) | set(judge) == subst and not set(fit) & set(judge)
-    assert abs(len(fit) - len(judge)) <= 1 and fit == sorted(fit)
+    assert fit == sorted(fit) and judge == sorted(judge)
+    n_groups = {
+        h: len(set(thesis.group_of(rows[rows.id.isin(ids)]))) for h, ids in (("f", fit), ("j", judge))
+    }
+    assert abs(n_groups["f"] - n_groups["j"]) <= 1
+
+
+def test_split_keeps_a_group_on_one_side():
+    """Sorted by id and taken alternately, plug_t_stop (fit) and plug_t_v_restore (judge), one
+    instant, fell on both sides; the split by group cannot separate them, and leaves out what
+    it is told to."""
+    from hbrake import thesis
+
+    fake = thesis.compare({})
+    fit, judge = robustness.split_rows(fake)
+    for ids in (
+        ["plug_t_stop", "plug_t_v_restore", "plug_braking_duration"],
+        ["hyb_t_stop", "hyb_braking_duration"],
+    ):
+        assert set(ids) <= set(fit) or set(ids) <= set(judge), ids
+    g = thesis.group_of(fake.set_index("id", drop=False))
+    for grp in set(g[g.index.isin(fit)]):
+        assert not set(g[g == grp].index) & set(judge), grp
+    out = ("plug_v_batt_drop", "plug_i_rated_ratio")
+    fit2, judge2 = robustness.split_rows(fake, leave_out=out)
+    assert not set(out) & set(fit2 + judge2) and set(fit2 + judge2) | set(out) == set(fit + judge)
 
 
 def test_influential_ranks_by_normalised_mu_star():
