@@ -167,7 +167,7 @@ class Evaluator:
         metric is undefined there."""
         ids = list(self.table.index) if ids is None else ids
         sub = self.table.loc[ids]
-        by: dict[str, dict] = {"free_acceleration": robustness._free_acceleration()}
+        by: dict[str, dict] = {"free_acceleration": robustness.free_acceleration_of(point)}
         causes = []
         for s in robustness.SCENARIO_ORDER:
             if s in set(sub["scenario"]):

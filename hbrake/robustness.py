@@ -20,7 +20,11 @@ the Wilson interval conservative).
 (:attr:`hbrake.assumptions.Entry.contrary`: it contradicts what the thesis states it did, or
 conservation of energy) is evaluated in a table of its own: the same design over the
 plausible space with that one choice set (``space`` column ``KEY=LEVEL``), so its share is
-reported beside the plausible one, never mixed into it.
+reported beside the plausible one, never mixed into it. Likewise a mechanism the thesis states
+is held as stated in the plausible space, and its real-world counterpart is a *side space*
+(:data:`SIDE_SPACES`): the plausible design with the named inputs varied over their allowed
+range (``space`` column: the side space's label), e.g. ``a real contactor`` for the plugging
+phase swap's supply angle, which §3.2.1's ω_e → −ω_e holds at 0°.
 
 The screening (Morris) and variance (Sobol') analyses use :func:`hbrake.sweep.run` with
 ``space="plausible"`` per scenario. ``make sweeps`` (:func:`main`) writes everything under
@@ -75,6 +79,35 @@ def union_factors() -> tuple[Factor, ...]:
     return tuple(out[k] for k in sorted(out))
 
 
+SIDE_SPACES: dict[str, tuple[str, ...]] = {"a real contactor": ("plug.switch_angle_deg",)}
+"""Side spaces, label to the inputs they vary over their allowed range (the plausible space
+holds them as the thesis states). ``a real contactor``: §3.2.1 plugs by ω_e → −ω_e, which
+chapter 3 shows is the phase swap at supply angle 0 (``[plug.switch_angle_deg]`` in
+``data/assumptions.toml``); a contactor swaps two phases at whatever angle it closes, uniform
+over the 180° period."""
+
+
+def side_factors(label: str) -> tuple[Factor, ...]:
+    """The factors of the side space ``label`` (:data:`SIDE_SPACES`): the plausible space's,
+    and its inputs over their allowed (register) range.
+
+    Parameters
+    ----------
+    label : str
+        A key of :data:`SIDE_SPACES`.
+
+    Returns
+    -------
+    tuple of hbrake._sweep_design.Factor
+        Sorted by name.
+    """
+    out = {f.name: f for f in union_factors()}
+    for name in SIDE_SPACES[label]:
+        scenario = next(s for s in SCENARIO_ORDER if name in scenarios.entries(s))
+        out[name] = factors(scenario, vary=[name])[0]
+    return tuple(out[k] for k in sorted(out))
+
+
 def contrary_levels() -> list[tuple[str, str]]:
     """``(KEY, LEVEL)`` of every choice left out of the plausible space, for a scenario input."""
     used = set().union(*(scenarios.entries(s) for s in SCENARIO_ORDER))
@@ -95,18 +128,47 @@ def claim_column(k: int) -> str:
     return f"claim:{k}"
 
 
+FREE_ACCELERATION_INPUTS = ("machine_aux.J",)
+"""The sample inputs §2.3.2's free acceleration reads: it runs Table III's linear model
+(:func:`hbrake.thesis.free_acceleration_metrics`), so of a sample only the 3-hp machine's
+inertia enters it (its saturation, a plug and hybrid input, has no path there)."""
+
+
 @functools.cache
-def _free_acceleration() -> dict:
-    """§2.3.2's free acceleration (Table III at the register's ``machine_aux.J``; no sample input
-    enters it, so it is computed once per process)."""
-    return thesis.free_acceleration_metrics()
+def _free_acceleration(J: float | None = None) -> dict:
+    """§2.3.2's free acceleration of Table III at inertia ``J`` (the register's
+    ``machine_aux.J`` if None), computed once per process and value."""
+    return thesis.free_acceleration_metrics(J=J)
+
+
+def free_acceleration_of(point: dict) -> dict:
+    """§2.3.2's free acceleration at a point's inputs (:data:`FREE_ACCELERATION_INPUTS`; the
+    register's defaults for those it does not give).
+
+    Parameters
+    ----------
+    point : dict
+        ``{SECTION.KEY: value}``, e.g. a sample or a scenario's resolved ``parameters``.
+
+    Returns
+    -------
+    dict
+        :func:`hbrake.thesis.free_acceleration_metrics`.
+    """
+    J = point.get("machine_aux.J")
+    return _free_acceleration(None if J is None else float(J))
 
 
 def compare_runs(results: dict) -> pd.DataFrame:
     """:func:`hbrake.thesis.compare` of the scenario runs ``results`` (scenario to
-    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration."""
+    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration at the runs' inputs
+    (the plug run's, or the hybrid's, ``machine_aux.J``)."""
+    params: dict = {}
+    for s in ("hybrid", "plug"):
+        if s in results:
+            params |= results[s].parameters
     return thesis.compare(
-        {s: r.metrics for s, r in results.items()} | {"free_acceleration": _free_acceleration()}
+        {s: r.metrics for s, r in results.items()} | {"free_acceleration": free_acceleration_of(params)}
     )
 
 
@@ -158,23 +220,29 @@ def claims_table(
     n: int, seed: int, contrary_n: int, workers: int = 2, engine: str = "scipy", rtol: float = 1e-6
 ) -> pd.DataFrame:
     """The claims sweep: an LHS of ``n`` samples of the plausible space, then one of
-    ``contrary_n`` samples per contrary choice (that choice set), every sample evaluated by
-    :func:`evaluate`.
+    ``contrary_n`` samples per contrary choice (that choice set) and per side space
+    (:data:`SIDE_SPACES`; an input a side space varies is NaN, at its held value, in the
+    other spaces' rows), every sample evaluated by :func:`evaluate`.
 
     Returns
     -------
     pandas.DataFrame
-        One row per sample: ``space``, ``sample`` (within its space), the union inputs, then
+        One row per sample: ``space``, ``sample`` (within its space), the inputs, then
         :func:`evaluate`'s columns and ``wall_s``.
     """
     fs = union_factors()
-    parts: list[tuple[str, pd.DataFrame, dict]] = [(PLAUSIBLE, sample_table("lhs", n, seed, fs), {})]
+    parts: list[tuple[str, pd.DataFrame, dict, tuple[Factor, ...]]] = [
+        (PLAUSIBLE, sample_table("lhs", n, seed, fs), {}, fs)
+    ]
     for key, level in contrary_levels():
-        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}))
+        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}, fs))
+    for label in SIDE_SPACES:
+        sfs = side_factors(label)
+        parts.append((label, sample_table("lhs", contrary_n, seed + 2, sfs), {}, sfs))
     labels: list[tuple[str, int, dict]] = []
-    for label, table, fixed in parts:
+    for label, table, fixed, pfs in parts:
         for k in table.index:
-            point = {f.name: _plain(table.at[k, f.name]) for f in fs} | fixed
+            point = {f.name: _plain(table.at[k, f.name]) for f in pfs} | fixed
             labels.append((label, int(k), point))
     chunks = [labels[i : i + 4] for i in range(0, len(labels), 4)]
     tasks = [
@@ -195,7 +263,7 @@ def claims_table(
         rec.pop("sample")
         rows.append({"space": label, "sample": k, **point, **rec})
     frame = pd.DataFrame(rows)
-    for f in fs:
+    for f in {f.name: f for _, _, _, pfs in parts for f in pfs}.values():
         frame[f.name] = frame[f.name].astype("str" if f.levels else "float64")
     return frame
 
@@ -407,11 +475,19 @@ def space_table() -> pd.DataFrame:
                 "allowed": allowed,
                 "plausible": e.plausible_text,
                 "varied": varied,
-                "beside (contradicts)": ", ".join(e.contrary),
+                "beside (contradicts)": ", ".join(e.contrary + _sides_of(k)),
                 "why": e.plausible_reason or "",
             }
         )
     return pd.DataFrame(rows)
+
+
+def _sides_of(name: str) -> tuple[str, ...]:
+    """The side spaces that vary ``name``, with the range they give it, for :func:`space_table`."""
+    e = assumptions.register()[name]
+    return tuple(
+        f"{label}: [{e.low:g}, {e.high:g}] {e.unit}" for label, names in SIDE_SPACES.items() if name in names
+    )
 
 
 def _ci(s: float, lo: float, hi: float) -> str:
@@ -596,6 +672,7 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
         "metrics": [f"{s}:{m.name}" for s in SCENARIO_ORDER for m in metrics.REGISTRY if m.fn is not None],
         "claims": list(thesis.claims({s: scenarios.run(s) for s in SCENARIO_ORDER})["claim"]),
         "factors": [f.describe() for f in union_factors()],
+        "side_spaces": {label: [f.describe() for f in side_factors(label)] for label in SIDE_SPACES},
         **spec,
     }
     sweep._write_json(sweep.manifest_path(path), doc)
@@ -612,7 +689,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m hbrake.robustness", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=SWEEPS_DIR)
     ap.add_argument("--n", type=int, default=256, help="samples of the plausible space (claims)")
-    ap.add_argument("--contrary-n", type=int, default=24, help="samples per contrary choice")
+    ap.add_argument(
+        "--contrary-n", type=int, default=24, help="samples per contrary choice and per side space"
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--sobol-n", type=int, default=64, help="Saltelli base samples (plug, regen)")

@@ -376,13 +376,14 @@ def groups(comparison: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out, columns=cols)
 
 
-def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
+def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0, J: float | None = None) -> dict:
     """Free acceleration of the 3-hp machine (Table III) from rest, no load (§2.3.2).
 
     The thesis applies 220 V to the q axis and 0 V to the d axis in the synchronous
     frame at the rated frequency (377 rad/s), friction and windage neglected; we do the
     same (``v_qs = 220.0``, not the 179.6 V phase peak of a 220-V-rms line supply, which
-    is what the amplitude-invariant transform would give). J is the register's value.
+    is what the amplitude-invariant transform would give). J is the register's
+    ``machine_aux.J`` unless given (a sample of the robustness chapter gives its own).
 
     Returns ``omega_rmf_rad_s`` (the frame / RMF speed), ``t_rated_speed_s`` (first time
     the rotor reaches 99 % of the RMF speed: "attains the rated speed" read as 99 %,
@@ -395,17 +396,23 @@ def free_acceleration_metrics(t_end: float = 1.0, v_qs: float = 220.0) -> dict:
         End of the run (s).
     v_qs : float, optional
         q-axis voltage (V).
+    J : float, optional
+        Inertia of the 3-hp machine (kg m^2); the register's ``machine_aux.J`` by default.
 
     Returns
     -------
     dict
         The four metrics above, by name.
     """
+    from dataclasses import replace
+
     from scipy.optimize import brentq
 
     from hbrake.machine import DqModel, simulate_fixed_supply, thesis_table_iii
 
     p = thesis_table_iii()
+    if J is not None:
+        p = replace(p, J=check_range("J", J, 0.0, math.inf, low_open=True, unit="kg m^2"))
     t_end = check_range("t_end", t_end, 0.0, 60.0, low_open=True, unit="s")
     w_e = p.omega_b
     sol = simulate_fixed_supply(p, float(v_qs), 0.0, w_e, t_end)

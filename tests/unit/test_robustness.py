@@ -372,3 +372,37 @@ def test_cli_sweep_space_plausible(tmp_path, capsys):
     frame = sweep.load(out)
     assert frame.attrs["sweep"]["space"] == "plausible" and frame["plug.voltage_ratio"].min() >= 0.816
     assert cli.main([*args, "--space", "wide"]) == 2  # a bad choice is bad input
+
+
+def test_free_acceleration_follows_the_samples_inertia():
+    """The free-acceleration row is computed at each sample's machine_aux.J (it was computed
+    once, at the register's J, whatever the sample)."""
+    from types import SimpleNamespace
+
+    def fa(J):
+        run = SimpleNamespace(metrics={}, parameters={"machine_aux.J": J})
+        c = robustness.compare_runs({"plug": run}).set_index("id")
+        return float(c.loc["fa_t_rated_speed", "ours"])
+
+    light, heavy = fa(0.05), fa(0.15)
+    assert light < heavy and heavy / light == pytest.approx(3.0, rel=0.1)  # ~ J at one torque curve
+    assert robustness.free_acceleration_of({})["t_rated_speed_s"] == pytest.approx(fa(0.089))
+
+
+def test_the_thesis_stated_switching_angle_is_held_and_varied_beside(monkeypatch):
+    """§3.2.1's omega_e -> -omega_e is the phase swap at 0 deg: the plausible space holds it
+    there (it varied 0-180 deg), and the side space 'a real contactor' varies it over its
+    period, in rows of its own."""
+    angle = "plug.switch_angle_deg"
+    assert angle not in {f.name for f in robustness.union_factors()}
+    side = {f.name: f for f in robustness.side_factors("a real contactor")}
+    assert (side[angle].low, side[angle].high, side[angle].periodic) == (0.0, 180.0, True)
+    assert set(side) - {angle} == {f.name for f in robustness.union_factors()}
+    monkeypatch.setattr(robustness, "evaluate", lambda point, engine, rtol: {"status": "ok", "cause": ""})
+    frame = robustness.claims_table(4, 1, 3, workers=0)
+    held = frame[frame.space != "a real contactor"]
+    assert held[angle].isna().all() and len(held) == 4 + 3 * len(robustness.contrary_levels())
+    varied = frame.loc[frame.space == "a real contactor", angle]
+    assert len(varied) == 3 and varied.between(0.0, 180.0).all() and varied.nunique() == 3
+    row = robustness.space_table().set_index("input").loc[angle]
+    assert row.varied == "no (one value)" and "a real contactor: [0, 180] deg" in row["beside (contradicts)"]
