@@ -9,9 +9,14 @@ thesis-stated inputs as stated.
 
 **The objective.** Each row's residual in units of its own tolerance
 (:func:`hbrake.robustness.residual`; ``|r| <= 1``: reproduced; signed, so a value of the
-wrong sign is far, not undefined as a log ratio would be). The rows are split *before*
-fitting (:func:`hbrake.robustness.split_rows`: sorted by id, alternately fit and judge); the
-fit sees only the fit half, the judge half says whether the point generalises.
+wrong sign is far, not undefined as a log ratio would be). The rows the reproduction report
+attributes to a thesis inconsistency (:func:`hbrake.report.thesis_inconsistencies`: the value
+contradicts the thesis's own inputs or another of its values) are *left out* of the fit and of
+its judge, and reported beside them: a fit to them would chase the contradiction. The other
+rows are split *before* fitting (:func:`hbrake.robustness.split_rows`: by group, so rows that
+are one value stay on one side, alternately fit and judge); the fit sees only the fit half,
+the judge half says whether the point generalises ("better" or "worse": its RMS residual at
+the calibrated point against the defaults').
 
 **The fit.** :func:`scipy.optimize.least_squares` (trust-region reflective, the unit cube of
 the plausible ranges as bounds, forward differences of :data:`DIFF_STEP` of a range), for
@@ -25,7 +30,13 @@ Laplace approximation with each tolerance read as one standard deviation and the
 uniform over the plausible range (standard deviation 1/√12): near 1 the thesis values do
 not determine the input, near 0 they pin it.
 
-**Whether the thesis can be met.** A second fit on *every* compared substantive row, of the
+**The option set.** The best fit's option set is compared with the runner-up's best fit; the
+two are a tie when their fit RMS differ by less than the solvers' difference
+(:func:`solver_difference`: the change of each RMS that the engines' rule, every result within
+:data:`ENGINES_AGREE` of the reference, allows).
+
+**Whether the thesis can be met.** A second fit on every compared substantive row but the
+left-out ones, of the
 excess over the tolerance ``max(|r| - 1, 0)``, from the best points: zero only if a
 plausible point reproduces every row. And from every point evaluated (the stored claims
 sweep and all fits): the rows reproduced at some point, and the pairs of rows each
@@ -55,7 +66,7 @@ from scipy.optimize import least_squares
 
 from hbrake import assumptions, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import Factor
-from hbrake._validate import exit_with
+from hbrake._validate import ParameterError, exit_with
 from hbrake.display import Number as N
 from hbrake.display import formatted, frame
 
@@ -84,6 +95,10 @@ ENGINE = "diffrax"
 """Engine of the calibration's runs: the compiled path, about three times faster on hybrid
 here than the reference and within 0.1 % of it (the stored claims samples it starts from are
 the reference's)."""
+ENGINES_AGREE = 1e-3
+"""The engines' rule: every result metric of one engine within this relative difference of the
+reference's (``tests/integration/test_idaklu.py``; :data:`hbrake.simulate.DEFAULT_RTOL` is
+chosen for it). The one source of :func:`solver_difference`."""
 FILE = "calibration.json"
 POINTS = "calibration_points.parquet"
 
@@ -273,6 +288,7 @@ class Problem:
     table: pd.DataFrame
     fit_rows: list[str]
     judge_rows: list[str]
+    left_out: list[str]
     numeric: tuple[Factor, ...]
     discrete: tuple[Factor, ...]
     rtol: float
@@ -313,7 +329,7 @@ def _fits(pb: Problem, tasks: list[Task], workers: int, log: list[dict]) -> list
 
 
 def _rms(r: pd.Series, ids: list[str]) -> float:
-    return float(np.sqrt(np.mean(r[ids].to_numpy(float) ** 2)))
+    return float(np.sqrt(np.mean(r[ids].to_numpy(float) ** 2))) if ids else math.nan
 
 
 def reachable(points: pd.DataFrame, ids: list[str]) -> pd.Series:
@@ -354,14 +370,19 @@ def _stored_points(claims: pd.DataFrame, table: pd.DataFrame, numeric, options) 
 
 
 def problem(folder: Path, rtol: float, engine: str) -> Problem:
-    """The rows at the defaults, their split and the inputs the stored Morris screening selects."""
-    defaults = robustness.compare_runs({s: scenarios.run(s) for s in robustness.SCENARIO_ORDER})
+    """The rows at the defaults, the thesis inconsistencies left out, the split of the others
+    and the inputs the stored Morris screening selects."""
+    from hbrake import report
+
+    runs = report.variant_runs()
+    defaults = robustness.compare_runs({s: runs["default"][s] for s in robustness.SCENARIO_ORDER})
     table = robustness.compared_rows(defaults)
-    fit_rows, judge_rows = robustness.split_rows(defaults)
-    factors = calibration_factors(table, _morris(folder))
+    left_out = [i for i in report.thesis_inconsistencies(report.causes(runs)) if i in table.index]
+    fit_rows, judge_rows = robustness.split_rows(defaults, tuple(left_out))
+    factors = calibration_factors(table.drop(index=left_out), _morris(folder))
     numeric = tuple(f for f in factors if not f.levels)
     discrete = tuple(f for f in factors if f.levels)
-    return Problem(table, fit_rows, judge_rows, numeric, discrete, rtol, engine)
+    return Problem(table, fit_rows, judge_rows, left_out, numeric, discrete, rtol, engine)
 
 
 def _starts(pb: Problem, stored: pd.DataFrame) -> dict[str, list[float]]:
@@ -389,32 +410,73 @@ def _no_jac(d: dict) -> dict:
     return {k: v for k, v in d.items() if k != "jac"}
 
 
+@dataclass(frozen=True)
+class Budget:
+    """How much the calibration may spend: iterations of a fit and of a pair's fit, and how
+    many option sets it fits besides the defaults' (``python -m hbrake.calibration`` options)."""
+
+    max_nfev: int = MAX_NFEV
+    max_nfev_pair: int = MAX_NFEV_PAIR
+    keep_options: int = KEEP_OPTIONS
+
+
+def _best_by_options(fits: list[dict]) -> list[dict]:
+    """The best fit of each option set, best first."""
+    best: dict[str, dict] = {}
+    for f in fits:
+        key = json.dumps(f["options"], sort_keys=True)
+        if key not in best or f["cost"] < best[key]["cost"]:
+            best[key] = f
+    return sorted(best.values(), key=lambda f: f["cost"])
+
+
 def calibrate(
-    folder: Path, workers: int = 2, rtol: float = 1e-6, engine: str = ENGINE
+    folder: Path, workers: int = 2, rtol: float = 1e-6, engine: str = ENGINE, budget: Budget | None = None
 ) -> tuple[dict, pd.DataFrame]:
     """Run the calibration on the stored sweeps in ``folder`` (module docstring).
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The stored Morris and claims sweeps it reads.
+    workers : int
+        Processes of the fits (0: in this process).
+    rtol, engine
+        Of every run.
+    budget : Budget, optional
+        The fits' iterations and option sets (:class:`Budget`'s defaults).
 
     Returns
     -------
     tuple
         The summary (JSON-ready dict) and every evaluated point (DataFrame).
     """
+    budget = budget or Budget()
     pb = problem(folder, rtol, engine)
-    every = list(pb.table.index)
+    judged = pb.fit_rows + pb.judge_rows
     stored = _stored_points(robustness.load_claims(folder), pb.table, pb.numeric, pb.discrete)
     starts = _starts(pb, stored)
     log: list[dict] = []
     screen = screen_options(pb, starts, log)
-    chosen = [s["options"] for s in screen[:KEEP_OPTIONS]]
+    chosen = [s["options"] for s in screen[: budget.keep_options]]
     default_opts = {f.name: default_of(f.name) for f in pb.discrete}
     if default_opts not in chosen:
         chosen.append(default_opts)
-    tasks = [Task(o, u, pb.fit_rows, "residual", f"fit from {n}") for o in chosen for n, u in starts.items()]
+    tasks = [
+        Task(o, u, pb.fit_rows, "residual", f"fit from {n}", budget.max_nfev)
+        for o in chosen
+        for n, u in starts.items()
+    ]
     fits = _fits(pb, tasks, workers, log)
-    best = min(fits, key=lambda f: f["cost"])
-    # Can every row be met? The excess over the tolerances, from each option set's best point.
-    own = [min((f for f in fits if f["options"] == o), key=lambda f: f["cost"]) for o in chosen]
-    feas_tasks = [Task(o, f["u"], every, "excess", "every row") for o, f in zip(chosen, own, strict=True)]
+    by_options = _best_by_options(fits)
+    best = by_options[0]
+    # Can every row be met (the thesis inconsistencies aside)? The excess over the tolerances,
+    # from each option set's best point.
+    own = [next(f for f in by_options if f["options"] == o) for o in chosen]
+    feas_tasks = [
+        Task(o, f["u"], judged, "excess", "every row", budget.max_nfev)
+        for o, f in zip(chosen, own, strict=True)
+    ]
     feas = _fits(pb, feas_tasks, workers, log)
     # Pairs never reproduced together: a fit of the pair's excess from its best point.
     points = pd.concat([stored, pd.DataFrame(log)], ignore_index=True)
@@ -423,39 +485,59 @@ def calibrate(
     for pair in pairs:
         opts, u0 = _pair_start(points, pair, pb.numeric, pb.discrete)
         tag = "pair " + " & ".join(pair)
-        pair_tasks.append(Task(opts, u0.tolist(), list(pair), "excess", tag, MAX_NFEV_PAIR))
+        pair_tasks.append(Task(opts, u0.tolist(), list(pair), "excess", tag, budget.max_nfev_pair))
     conflicts = _fits(pb, pair_tasks, workers, log)
-    points = pd.concat([stored, pd.DataFrame(log)], ignore_index=True)
     ev = Evaluator(pb.table, rtol, engine)
     r_best = ev.residuals(best["point"], "calibrated")
     r_default = ev.residuals({f.name: default_of(f.name) for f in pb.numeric + pb.discrete}, "defaults")
     r_every = ev.residuals(min(feas, key=lambda f: f["cost"])["point"], "every-row fit")
+    runner = by_options[1] if len(by_options) > 1 else None
+    runner_up = None
+    if runner is not None:
+        r_runner = ev.residuals(runner["point"], "runner-up")
+        runner_up = {**_no_jac(runner), "fit": None, "residuals": r_runner.to_dict()}
+    log.extend(ev.log)
+    points = pd.concat([stored, pd.DataFrame(log)], ignore_index=True)
     jac = np.asarray(best["jac"])
     at_best = {s: robustness.inputs_of(s, best["point"]) for s in robustness.SCENARIO_ORDER}
     claims_best = thesis.claims(
         {s: scenarios.run(s, p, rtol=rtol, engine=engine) for s, p in at_best.items()}
     )
+
+    def rms(r: pd.Series, ids: list[str]) -> dict:
+        return {"rms": _rms(r, ids), "solver_difference": solver_difference(pb.table, r, ids)}
+
     summary = {
         "fit_rows": pb.fit_rows,
         "judge_rows": pb.judge_rows,
+        "left_out": pb.left_out,
+        "groups": dict(zip(pb.table.index, thesis.group_of(pb.table.reset_index()), strict=True)),
         "factors": [f.describe() for f in pb.numeric + pb.discrete],
         "numeric": [f.name for f in pb.numeric],
         "options": [f.name for f in pb.discrete],
         "share_of_max": SHARE_OF_MAX,
+        "budget": {
+            "max_nfev": budget.max_nfev,
+            "max_nfev_pair": budget.max_nfev_pair,
+            "keep_options": budget.keep_options,
+        },
         "starts": starts,
         "screen": screen,
         "fits": [_no_jac(f) for f in fits],
         "best": _no_jac(best),
+        "runner_up": runner_up and {**runner_up, "fit": rms(pd.Series(runner_up["residuals"]), pb.fit_rows)},
         "residuals_best": r_best.to_dict(),
         "residuals_default": r_default.to_dict(),
         "residuals_every_row": r_every.to_dict(),
         "fit_rms": {"defaults": _rms(r_default, pb.fit_rows), "calibrated": _rms(r_best, pb.fit_rows)},
         "judge_rms": {"defaults": _rms(r_default, pb.judge_rows), "calibrated": _rms(r_best, pb.judge_rows)},
+        "left_out_rms": {"defaults": _rms(r_default, pb.left_out), "calibrated": _rms(r_best, pb.left_out)},
+        "best_fit": rms(r_best, pb.fit_rows),
         "singular_values": np.linalg.svd(jac, compute_uv=False).tolist(),
         "narrowing": dict(zip([f.name for f in pb.numeric], narrowing(jac).tolist(), strict=True)),
         "feasibility": [_no_jac(f) for f in feas],
         "claims_best": dict(zip(claims_best["claim"], claims_best["status"], strict=True)),
-        "reachable": reachable(points, every).to_dict(),
+        "reachable": reachable(points, list(pb.table.index)).to_dict(),
         "pairs": [{"rows": list(p), **_no_jac(c)} for p, c in zip(pairs, conflicts, strict=True)],
         "n_points": int(len(points)),
         "rtol": rtol,
@@ -463,6 +545,64 @@ def calibrate(
         "solvers": solvers(engine),
     }
     return summary, points
+
+
+def residual_shift(
+    reading: str, thesis_value: float, r: float, tol: float, rel: float = ENGINES_AGREE
+) -> float:
+    """How far a row's residual ``r`` (:func:`hbrake.robustness.residual`) moves when our value
+    moves by ``rel`` of itself: ``rel |ours| / (tol |thesis|)``, ours recovered from ``r``.
+
+    Parameters
+    ----------
+    reading : str
+        The row's reading (a ``lower_bound`` inside its bound does not move).
+    thesis_value, tol : float
+        The row's value and relative tolerance.
+    r : float
+        The residual.
+    rel : float
+        Relative change of our value (:data:`ENGINES_AGREE`).
+
+    Returns
+    -------
+    float
+        The largest change of ``r``, tolerance units.
+    """
+    if thesis_value == 0.0:
+        return rel * abs(r)
+    if reading == "lower_bound":
+        return 0.0 if r == 0.0 else rel * abs(1.0 / 0.05 - r)
+    return rel * abs(r + math.copysign(1.0, thesis_value) / tol)
+
+
+def solver_difference(table: pd.DataFrame, residuals: pd.Series, ids: list[str]) -> float:
+    """The solvers' difference of an RMS residual over ``ids``: the root mean square of each
+    row's :func:`residual_shift` at :data:`ENGINES_AGREE`, a bound on how far the RMS moves
+    between engines that keep the engines' rule (``|‖a‖ − ‖b‖| ≤ ‖a − b‖``).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The compared rows by id (:func:`hbrake.robustness.compared_rows`).
+    residuals : pandas.Series
+        Residual by id.
+    ids : list of str
+        The rows of the RMS.
+
+    Returns
+    -------
+    float
+    """
+    if not ids:
+        return math.nan
+    shifts = [
+        residual_shift(
+            table.at[i, "reading"], table.at[i, "thesis"], float(residuals[i]), table.at[i, "tolerance"]
+        )
+        for i in ids
+    ]
+    return float(np.sqrt(np.mean(np.square(shifts))))
 
 
 def solvers(engine: str) -> dict[str, str]:
@@ -503,9 +643,21 @@ def inputs_table(summary: dict) -> pd.DataFrame:
     return pd.DataFrame(out).set_index("input")
 
 
+HALVES = ("fit", "judge", "left out")
+"""A row's part in the calibration: fitted, judged, or left out (a thesis inconsistency)."""
+
+
+def half(summary: dict, row_id: str) -> str:
+    """``fit``, ``judge`` or ``left out`` (:data:`HALVES`): the part of row ``row_id``."""
+    if row_id in summary["fit_rows"]:
+        return "fit"
+    return "judge" if row_id in summary["judge_rows"] else "left out"
+
+
 def residuals_table(summary: dict) -> pd.DataFrame:
-    """Every compared substantive row: its half, and its residual (tolerance units) at the
-    defaults, at the calibrated point and at the closest point of the every-row fit."""
+    """Every compared substantive row: its part (:func:`half`), and its residual (tolerance
+    units) at the defaults, at the calibrated point and at the closest point of the every-row
+    fit."""
     ids = sorted(summary["residuals_best"])
     cols = {
         "at the defaults": "residuals_default",
@@ -515,7 +667,7 @@ def residuals_table(summary: dict) -> pd.DataFrame:
     out = pd.DataFrame(
         {k: [summary[v][i] for i in ids] for k, v in cols.items()}, index=pd.Index(ids, name="id")
     )
-    out.insert(0, "half", ["fit" if i in summary["fit_rows"] else "judge" for i in ids])
+    out.insert(0, "half", [half(summary, i) for i in ids])
     return frame(out, ".2f")
 
 
@@ -532,15 +684,48 @@ def pairs_table(summary: dict) -> pd.DataFrame:
     return pd.DataFrame(rows or [{"rows": "none"}]).set_index("rows")
 
 
+def generalises(summary: dict) -> bool:
+    """Whether the judged rows' RMS residual is lower at the calibrated point than at the defaults."""
+    return summary["judge_rms"]["calibrated"] < summary["judge_rms"]["defaults"]
+
+
+def judge_word(summary: dict) -> str:
+    """``better`` or ``worse``: the judged rows at the calibrated point against the defaults."""
+    return "better" if generalises(summary) else "worse"
+
+
+def caveat(summary: dict) -> str:
+    """The held-out result, the caveat of everything read at the calibrated point."""
+    j = summary["judge_rms"]
+    verdict = "it generalises" if generalises(summary) else "it does not generalise"
+    return (
+        f"judged rows' RMS {N(j['defaults']):.3g} → {N(j['calibrated']):.3g} ({judge_word(summary)}): "
+        f"{verdict} to the values the fit did not see"
+    )
+
+
 def claims_table(summary: dict, at_defaults: pd.DataFrame) -> pd.DataFrame:
-    """Each claim's status at the defaults (a :func:`hbrake.thesis.claims` table) and calibrated."""
+    """Each claim's status at the defaults (a :func:`hbrake.thesis.claims` table) and calibrated,
+    with the held-out result as the calibrated status's caveat (:func:`caveat`)."""
     return pd.DataFrame(
         {
             "claim": at_defaults["claim"],
             "at the defaults": at_defaults["status"],
             "calibrated": [summary["claims_best"][c] for c in at_defaults["claim"]],
+            "caveat (calibrated)": caveat(summary),
         }
     ).set_index("claim")
+
+
+def option_tie(summary: dict) -> bool | None:
+    """Whether the best and the runner-up option sets' fit RMS lie within the solvers'
+    difference of each other (the sum of their :func:`solver_difference`); None without a
+    runner-up."""
+    r = summary["runner_up"]
+    if r is None:
+        return None
+    b = summary["best_fit"]
+    return abs(r["fit"]["rms"] - b["rms"]) <= r["fit"]["solver_difference"] + b["solver_difference"]
 
 
 def _within(residuals: dict) -> int:
@@ -576,6 +761,22 @@ def numbers(summary: dict) -> dict:
         "cal_best_within": _within(summary["residuals_best"]),
         "cal_default_within": _within(summary["residuals_default"]),
         "cal_n_claims_full": sum(v == "full" for v in summary["claims_best"].values()),
+        "cal_n_left_out": len(summary["left_out"]),
+        "cal_left_default": summary["left_out_rms"]["defaults"],
+        "cal_left_best": summary["left_out_rms"]["calibrated"],
+        "cal_best_sd": summary["best_fit"]["solver_difference"],
+        **_runner_numbers(summary),
+    }
+
+
+def _runner_numbers(summary: dict) -> dict:
+    r = summary["runner_up"]
+    if r is None:
+        return {}
+    return {
+        "cal_runner_fit": r["fit"]["rms"],
+        "cal_runner_sd": r["fit"]["solver_difference"],
+        "cal_fit_gap": r["fit"]["rms"] - summary["best_fit"]["rms"],
     }
 
 
@@ -591,11 +792,25 @@ def phrases(summary: dict) -> dict[str, str]:
         key=lambda x: -abs(x[2] - x[1]),
     )[:3]
     met = _within(summary["residuals_every_row"]) == len(summary["residuals_every_row"])
-    judge_better = summary["judge_rms"]["calibrated"] < summary["judge_rms"]["defaults"]
+    tie = option_tie(summary)
+    runner = summary["runner_up"]
     return {
         "cal_options": _names(summary["options"]),
         "cal_best_options": ", ".join(f"`{k} = {v}`" for k, v in summary["best"]["options"].items()),
-        "cal_judge_word": "improve" if judge_better else "do not improve",
+        "cal_judge_word": judge_word(summary),
+        "cal_caveat": caveat(summary),
+        "cal_left_out": _names(summary["left_out"]),
+        "cal_runner_options": "none"
+        if runner is None
+        else ", ".join(
+            f"`{k} = {v}`" for k, v in runner["options"].items() if summary["best"]["options"][k] != v
+        )
+        or "the same options",
+        "cal_tie": {
+            None: "there is no runner-up",
+            True: "within the solvers' difference of the best: **a tie**, the option set is not determined",
+            False: "farther from the best than the solvers' difference",
+        }[tie],
         "cal_never": _names(sorted(k for k, n in summary["reachable"].items() if n == 0)),
         "cal_apart": ", ".join(
             " & ".join(f"`{r}`" for r in p["rows"]) for p in summary["pairs"] if p["cost"] > APART
@@ -614,10 +829,11 @@ def phrases(summary: dict) -> dict[str, str]:
 
 def plot_residuals(summary: dict):
     """Residual of every compared substantive row (tolerance units, symmetric log scale) at
-    the defaults and at the calibrated point; the band is the tolerance."""
+    the defaults and at the calibrated point, fit rows first, then judge rows, then the rows
+    left out; the band is the tolerance."""
     import matplotlib.pyplot as plt
 
-    ids = sorted(summary["residuals_best"], key=lambda i: (i not in summary["fit_rows"], i))
+    ids = sorted(summary["residuals_best"], key=lambda i: (HALVES.index(half(summary, i)), i))
     y = np.arange(len(ids))
     fig, ax = plt.subplots(figsize=(8.0, 0.3 * len(ids) + 1.6))
     ax.axvspan(-1, 1, color="tab:green", alpha=0.15, label="within the tolerance")
@@ -638,10 +854,10 @@ def plot_residuals(summary: dict):
         label="calibrated",
         zorder=4,
     )
-    n_fit = sum(i in summary["fit_rows"] for i in ids)
-    ax.axhline(n_fit - 0.5, color="k", lw=0.8)
+    for n in np.cumsum([sum(half(summary, i) == h for i in ids) for h in HALVES[:-1]]):
+        ax.axhline(n - 0.5, color="k", lw=0.8)
     ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_yticks(y, [f"{i} ({'fit' if i in summary['fit_rows'] else 'judge'})" for i in ids], fontsize=8)
+    ax.set_yticks(y, [f"{i} ({half(summary, i)})" for i in ids], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("residual (ours − thesis) / (tolerance · |thesis|)")
     ax.grid(axis="x", alpha=0.3)
@@ -659,14 +875,46 @@ def load(folder: Path | None = None) -> tuple[dict, pd.DataFrame]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m hbrake.calibration [--out DIR] [--workers K]``: the stored calibration."""
+    """``python -m hbrake.calibration [--out DIR] [--sweeps DIR] [--workers K] [budget]``: the
+    stored calibration. A trial run into /tmp with a tiny budget: ``--out /tmp/cal --sweeps
+    data/sweeps --workers 0 --max-nfev 1 --max-nfev-pair 1 --keep-options 0 --engine scipy``."""
     ap = argparse.ArgumentParser(prog="python -m hbrake.calibration", description=main.__doc__)
-    ap.add_argument("--out", type=Path, default=robustness.SWEEPS_DIR)
+    ap.add_argument(
+        "--out", type=Path, default=robustness.SWEEPS_DIR, help="where it writes (default: %(default)s)"
+    )
+    ap.add_argument(
+        "--sweeps",
+        type=Path,
+        default=None,
+        help="the stored Morris and claims sweeps it reads (default: --out)",
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--engine", default=ENGINE, choices=("scipy", "diffrax"))
+    ap.add_argument(
+        "--max-nfev", type=int, default=MAX_NFEV, help="iterations of a fit (default: %(default)s)"
+    )
+    ap.add_argument(
+        "--max-nfev-pair",
+        type=int,
+        default=MAX_NFEV_PAIR,
+        help="iterations of a pair's fit (default: %(default)s)",
+    )
+    ap.add_argument(
+        "--keep-options",
+        type=int,
+        default=KEEP_OPTIONS,
+        help="option sets fitted besides the defaults' (default: %(default)s)",
+    )
     a = ap.parse_args(argv)
+    for name in ("max_nfev", "max_nfev_pair"):
+        if getattr(a, name) < 1:
+            raise ParameterError(f"--{name.replace('_', '-')} {getattr(a, name)}: must be a positive integer")
+    if a.keep_options < 0 or a.workers < 0:
+        raise ParameterError(f"--keep-options {a.keep_options}, --workers {a.workers}: must not be negative")
+    budget = Budget(a.max_nfev, a.max_nfev_pair, a.keep_options)
+    a.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    summary, points = calibrate(a.out, a.workers, engine=a.engine)
+    summary, points = calibrate(a.sweeps or a.out, a.workers, engine=a.engine, budget=budget)
     from hbrake.cli import version_fields
 
     summary = {**version_fields(), "git": sweep._git_commit(), "finished": sweep._now(), **summary}

@@ -299,7 +299,7 @@ def verdict_counts(c: pd.DataFrame, variant: str) -> dict[str, int]:
         ``n_<variant>_rows_<verdict>`` and ``n_<variant>_rows_compared`` (rows).
     """
     s = substantive(c)
-    out = {}
+    out: dict[str, int] = {}
     for unit, t in (("", groups(s)), ("rows_", s)):
         n = t.verdict.value_counts()
         out |= {f"n_{variant}_{unit}{v.replace(' ', '_')}": int(n.get(v, 0)) for v in VERDICTS}
@@ -622,8 +622,13 @@ def attribution_values(
     return {k: float(v) for k, v in out.items()}
 
 
+INCONSISTENCY = "thesis inconsistency"
+"""The cause kind of a row whose thesis value contradicts the thesis's own stated inputs or
+another of its values (the calibration leaves such rows out of its fit)."""
+
+
 #: The kinds of cause a deviation from the thesis is attributed to.
-CAUSE_KINDS = ("coupling", "assumption", "thesis inconsistency", "unknown")
+CAUSE_KINDS = ("coupling", "assumption", INCONSISTENCY, "unknown")
 
 
 def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tuple[str, str]]:
@@ -646,15 +651,15 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         "plug_braking_duration": ("assumption", "plug.voltage_ratio, machine_aux.J"),
         "plug_t_v_restore": ("assumption", "as plug_t_stop (same instant)"),
         "plug_v_batt_before": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"its pack model (eq. 2.52, App. 3) sits above {N(aux.V_nom):.0f} V near full charge",
         ),
         "plug_v_batt_after": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"as plug_v_batt_before: {N(aux.V_nom):.0f} V is the nominal, not the open-circuit voltage",
         ),
         "plug_v_batt_drop": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"its {th('plug_i_peak'):.0f} A peak through the Appendix-3 pack's R = {N(aux.R):.3f} ohm "
             f"drops {aux.R * th('plug_i_peak'):.0f} V on R alone; with i = i_qs ours drops "
             f"{N(T['plug']['v_batt_before_brake_v'] - T['plug']['v_batt_min_braking_v']):.0f} V "
@@ -662,7 +667,7 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         ),
         "plug_i_peak": ("coupling", "also plug.voltage_ratio"),
         "plug_i_rated_ratio": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"{th('plug_i_peak'):.0f} A / {th('plug_i_rated_ratio'):.0f} = "
             f"{th('plug_i_peak') / th('plug_i_rated_ratio'):.1f} A, but I_b = {N(p3.I_b):.1f} A (Table III)",
         ),
@@ -697,6 +702,21 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         ),
         "hyb_soc_change": ("coupling", "sign; the magnitude is not reproduced by either coupling"),
     }
+
+
+def thesis_inconsistencies(cause: Mapping[str, tuple[str, str]]) -> list[str]:
+    """Ids of the rows :func:`causes` attributes to a thesis inconsistency, sorted.
+
+    Parameters
+    ----------
+    cause : mapping
+        :func:`causes`.
+
+    Returns
+    -------
+    list of str
+    """
+    return sorted(i for i, (kind, _) in cause.items() if kind == INCONSISTENCY)
 
 
 def causes_table(cause: Mapping[str, tuple[str, str]], cmp: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
