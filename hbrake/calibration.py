@@ -780,6 +780,15 @@ def _runner_numbers(summary: dict) -> dict:
     }
 
 
+def tie_phrase(summary: dict) -> str:
+    """Whether the option set is determined, in words (:func:`option_tie`)."""
+    return {
+        None: "there is no runner-up",
+        True: "within the solvers' difference of the best: **a tie**, the option set is not determined",
+        False: "farther from the best than the solvers' difference",
+    }[option_tie(summary)]
+
+
 def _names(ids) -> str:
     return ", ".join(f"`{i}`" for i in ids) or "none"
 
@@ -792,7 +801,6 @@ def phrases(summary: dict) -> dict[str, str]:
         key=lambda x: -abs(x[2] - x[1]),
     )[:3]
     met = _within(summary["residuals_every_row"]) == len(summary["residuals_every_row"])
-    tie = option_tie(summary)
     runner = summary["runner_up"]
     return {
         "cal_options": _names(summary["options"]),
@@ -806,11 +814,7 @@ def phrases(summary: dict) -> dict[str, str]:
             f"`{k} = {v}`" for k, v in runner["options"].items() if summary["best"]["options"][k] != v
         )
         or "the same options",
-        "cal_tie": {
-            None: "there is no runner-up",
-            True: "within the solvers' difference of the best: **a tie**, the option set is not determined",
-            False: "farther from the best than the solvers' difference",
-        }[tie],
+        "cal_tie": tie_phrase(summary),
         "cal_never": _names(sorted(k for k, n in summary["reachable"].items() if n == 0)),
         "cal_apart": ", ".join(
             " & ".join(f"`{r}`" for r in p["rows"]) for p in summary["pairs"] if p["cost"] > APART

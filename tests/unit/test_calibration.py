@@ -95,3 +95,109 @@ def test_stored_calibration_resimulates():
     assert summary["fit_rms"]["calibrated"] <= summary["fit_rms"]["defaults"]
     assert math.isclose(summary["n_points"], len(points))
     assert set(summary["fit_rows"]).isdisjoint(summary["judge_rows"])
+
+
+# --- a fair calibration (issue 22, point 6) ---------------------------------------------
+
+
+def test_the_thesis_inconsistencies_are_left_out_and_groups_kept_together():
+    """The rows the reproduction report attributes to a thesis inconsistency are in neither
+    half (they held 92 % of the defaults' squared fit residual), and no group is split."""
+    from hbrake import report, thesis
+
+    pb = C.problem(robustness.SWEEPS_DIR, 1e-6, "scipy")
+    inconsistent = report.thesis_inconsistencies(report.causes(report.variant_runs()))
+    assert (
+        set(pb.left_out)
+        == set(inconsistent) & set(pb.table.index)
+        >= {"plug_v_batt_drop", "plug_i_rated_ratio"}
+    )
+    assert not set(pb.left_out) & set(pb.fit_rows + pb.judge_rows)
+    assert set(pb.left_out + pb.fit_rows + pb.judge_rows) == set(pb.table.index)
+    g = thesis.group_of(pb.table.reset_index()).set_axis(pb.table.index)
+    assert not set(g[pb.fit_rows]) & set(g[pb.judge_rows])
+
+
+@pytest.mark.parametrize(
+    "reading, value, ours, tol",
+    [
+        ("peak", -500.0, -430.0, 0.05),
+        ("peak", 58.0, 3.0, 0.05),
+        ("level", 0.0, 0.3, 0.05),
+        ("lower_bound", 3.0, 2.5, 0.0),
+    ],
+)
+def test_residual_shift_is_the_move_of_a_residual_at_the_engines_rule(reading, value, ours, tol):
+    r = robustness.residual(reading, value, ours, tol, "s")
+    moved = robustness.residual(reading, value, ours * (1.0 + C.ENGINES_AGREE), tol, "s")
+    assert C.residual_shift(reading, value, r, tol) == pytest.approx(abs(moved - r), rel=1e-6)
+
+
+def _summary(judge_default, judge_best, best_fit=5.25, runner_fit=5.37, sd=0.05):
+    return {
+        "judge_rms": {"defaults": judge_default, "calibrated": judge_best},
+        "best": {"options": {"foc.regen_bound": "power"}},
+        "best_fit": {"rms": best_fit, "solver_difference": sd},
+        "runner_up": {
+            "options": {"foc.regen_bound": "omega_e"},
+            "fit": {"rms": runner_fit, "solver_difference": sd},
+        },
+        "claims_best": {"c0": "full"},
+    }
+
+
+def test_the_page_says_worse_when_the_judged_rows_get_worse():
+    """6.81 -> 8.31 was printed as 'do not improve'; it is 'worse', with the numbers, and the
+    claims at the calibrated point carry it."""
+    s = _summary(6.81, 8.31)
+    assert C.judge_word(s) == "worse" and C.judge_word(_summary(6.81, 5.0)) == "better"
+    assert "6.81 → 8.31 (worse)" in C.caveat(s) and "does not generalise" in C.caveat(s)
+    t = C.claims_table(s, pd.DataFrame({"claim": ["c0"], "status": ["full"]}))
+    assert t.loc["c0", "caveat (calibrated)"] == C.caveat(s)
+
+
+def test_the_option_set_is_a_tie_within_the_solvers_difference():
+    assert C.option_tie(_summary(1, 1, 5.25, 5.37, sd=0.07)) is True
+    assert C.option_tie(_summary(1, 1, 5.25, 5.37, sd=0.05)) is False
+    assert "**a tie**" in C.tie_phrase(_summary(1, 1, 5.25, 5.30))
+
+
+# --- the CHANGELOG's figures of the stored calibration ------------------------------------
+
+CHANGELOG = robustness.SWEEPS_DIR.parent.parent / "CHANGELOG.md"
+STORED_ENTRY = "Stored calibration (`data/sweeps/calibration.json`)"
+"""The marker of the one CHANGELOG entry that states the current stored calibration's figures."""
+
+
+def _printed(entry: str, label: str) -> tuple[str, str]:
+    import re
+
+    m = re.search(rf"{re.escape(label)} (-?[0-9]+(?:\.[0-9]+)?) → (-?[0-9]+(?:\.[0-9]+)?)", entry)
+    assert m, (label, entry)
+    return m.group(1), m.group(2)
+
+
+def _matches(text: str, value: float) -> bool:
+    """``text`` is ``value`` rounded at its printed digits."""
+    digits = len(text.partition(".")[2])
+    return abs(float(text) - value) <= 0.5 * 10.0**-digits + 1e-12
+
+
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored calibration (make sweeps)")
+def test_changelog_states_the_stored_calibrations_figures():
+    """After ``make sweeps`` re-makes the calibration, the CHANGELOG entry marked STORED_ENTRY
+    must be updated to its figures (fit and judged RMS, defaults → calibrated, at the digits
+    printed): a stale number fails here (8.35 stayed in the CHANGELOG after the solver change)."""
+    import re
+
+    entries = [" ".join(e.split()) for e in re.split(r"\n(?=- |#)", CHANGELOG.read_text(encoding="utf-8"))]
+    marked = [e for e in entries if STORED_ENTRY in e]
+    assert len(marked) == 1, f"one CHANGELOG entry must contain {STORED_ENTRY!r}"
+    summary, _ = C.load()
+    for label, key in (("fit RMS", "fit_rms"), ("judged RMS", "judge_rms")):
+        a, b = _printed(marked[0], label)
+        assert _matches(a, summary[key]["defaults"]) and _matches(b, summary[key]["calibrated"]), (
+            label,
+            a,
+            b,
+        )
