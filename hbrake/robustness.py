@@ -512,8 +512,10 @@ def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
 
 
 def contrary_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """The share of ``full`` at each contrary choice (columns ``full at KEY=LEVEL``), in %."""
+    """The share of ``full`` at each contrary choice (columns ``full at KEY=LEVEL``), then at each
+    side space (:data:`SIDE_SPACES`), in %."""
     cols = [c for c in shares.columns if c.startswith("full at ")]
+    cols.sort(key=lambda c: c.removeprefix("full at ") in SIDE_SPACES)
     out = shares[["claim"]].copy()
     out["plausible space"] = [f"{N(100 * s):.0f} %" for s in shares["full_share"]]
     for c in cols:
