@@ -915,11 +915,9 @@ def main(argv: list[str] | None = None) -> int:
         help="option sets fitted besides the defaults' (default: %(default)s)",
     )
     a = ap.parse_args(argv)
-    for name in ("max_nfev", "max_nfev_pair"):
-        if getattr(a, name) < 1:
-            raise ParameterError(f"--{name.replace('_', '-')} {getattr(a, name)}: must be a positive integer")
-    if a.keep_options < 0 or a.workers < 0:
-        raise ParameterError(f"--keep-options {a.keep_options}, --workers {a.workers}: must not be negative")
+    for name, least in (("max_nfev", 1), ("max_nfev_pair", 1), ("keep_options", 0), ("workers", 0)):
+        if getattr(a, name) < least:
+            raise ParameterError(f"--{name.replace('_', '-')} {getattr(a, name)}: must be at least {least}")
     budget = Budget(a.max_nfev, a.max_nfev_pair, a.keep_options)
     a.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -201,3 +201,19 @@ def test_changelog_states_the_stored_calibrations_figures():
             a,
             b,
         )
+
+
+@pytest.mark.parametrize(
+    "argv, rule",
+    [
+        (["--max-nfev", "0"], "--max-nfev 0: must be at least 1"),
+        (["--max-nfev-pair", "-1"], "--max-nfev-pair -1: must be at least 1"),
+        (["--keep-options", "-1"], "--keep-options -1: must be at least 0"),
+    ],
+)
+def test_a_bad_budget_is_named_before_anything_runs(tmp_path, argv, rule):
+    from hbrake._validate import ParameterError
+
+    with pytest.raises(ParameterError, match=rule):
+        C.main(["--out", str(tmp_path / "cal"), *argv])
+    assert not (tmp_path / "cal").exists()
