@@ -100,6 +100,9 @@ def test_stored_calibration_resimulates():
 # --- a fair calibration (issue 22, point 6) ---------------------------------------------
 
 
+@pytest.mark.skipif(
+    not (robustness.SWEEPS_DIR / "morris_plug.parquet").is_file(), reason="no stored sweeps (make sweeps)"
+)
 def test_the_thesis_inconsistencies_are_left_out_and_groups_kept_together():
     """The rows the reproduction report attributes to a thesis inconsistency are in neither
     half (they held 92 % of the defaults' squared fit residual), and no group is split."""
