@@ -128,12 +128,6 @@ def claim_column(k: int) -> str:
     return f"claim:{k}"
 
 
-FREE_ACCELERATION_INPUTS = ("machine_aux.J",)
-"""The sample inputs §2.3.2's free acceleration reads: it runs Table III's linear model
-(:func:`hbrake.thesis.free_acceleration_metrics`), so of a sample only the 3-hp machine's
-inertia enters it (its saturation, a plug and hybrid input, has no path there)."""
-
-
 @functools.cache
 def _free_acceleration(J: float | None = None) -> dict:
     """§2.3.2's free acceleration of Table III at inertia ``J`` (the register's
@@ -142,8 +136,9 @@ def _free_acceleration(J: float | None = None) -> dict:
 
 
 def free_acceleration_of(point: dict) -> dict:
-    """§2.3.2's free acceleration at a point's inputs (:data:`FREE_ACCELERATION_INPUTS`; the
-    register's defaults for those it does not give).
+    """§2.3.2's free acceleration at a point's inputs. It runs Table III's linear model
+    (:func:`hbrake.thesis.free_acceleration_metrics`, as §2.3.2 does), so of a point only the
+    3-hp machine's inertia ``machine_aux.J`` enters it (the register's if the point has none).
 
     Parameters
     ----------
@@ -162,7 +157,7 @@ def free_acceleration_of(point: dict) -> dict:
 def compare_runs(results: dict) -> pd.DataFrame:
     """:func:`hbrake.thesis.compare` of the scenario runs ``results`` (scenario to
     :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration at the runs' inputs
-    (the plug run's, or the hybrid's, ``machine_aux.J``)."""
+    (the plug run's ``machine_aux.J``, else the hybrid's)."""
     params: dict = {}
     for s in ("hybrid", "plug"):
         if s in results:
