@@ -20,7 +20,11 @@ the Wilson interval conservative).
 (:attr:`hbrake.assumptions.Entry.contrary`: it contradicts what the thesis states it did, or
 conservation of energy) is evaluated in a table of its own: the same design over the
 plausible space with that one choice set (``space`` column ``KEY=LEVEL``), so its share is
-reported beside the plausible one, never mixed into it.
+reported beside the plausible one, never mixed into it. Likewise a mechanism the thesis states
+is held as stated in the plausible space, and its real-world counterpart is a *side space*
+(:data:`SIDE_SPACES`): the plausible design with the named inputs varied over their allowed
+range (``space`` column: the side space's label), e.g. ``a real contactor`` for the plugging
+phase swap's supply angle, which §3.2.1's ω_e → −ω_e holds at 0°.
 
 The screening (Morris) and variance (Sobol') analyses use :func:`hbrake.sweep.run` with
 ``space="plausible"`` per scenario. ``make sweeps`` (:func:`main`) writes everything under
@@ -75,6 +79,35 @@ def union_factors() -> tuple[Factor, ...]:
     return tuple(out[k] for k in sorted(out))
 
 
+SIDE_SPACES: dict[str, tuple[str, ...]] = {"a real contactor": ("plug.switch_angle_deg",)}
+"""Side spaces, label to the inputs they vary over their allowed range (the plausible space
+holds them as the thesis states). ``a real contactor``: §3.2.1 plugs by ω_e → −ω_e, which
+chapter 3 shows is the phase swap at supply angle 0 (``[plug.switch_angle_deg]`` in
+``data/assumptions.toml``); a contactor swaps two phases at whatever angle it closes, uniform
+over the 180° period."""
+
+
+def side_factors(label: str) -> tuple[Factor, ...]:
+    """The factors of the side space ``label`` (:data:`SIDE_SPACES`): the plausible space's,
+    and its inputs over their allowed (register) range.
+
+    Parameters
+    ----------
+    label : str
+        A key of :data:`SIDE_SPACES`.
+
+    Returns
+    -------
+    tuple of hbrake._sweep_design.Factor
+        Sorted by name.
+    """
+    out = {f.name: f for f in union_factors()}
+    for name in SIDE_SPACES[label]:
+        scenario = next(s for s in SCENARIO_ORDER if name in scenarios.entries(s))
+        out[name] = factors(scenario, vary=[name])[0]
+    return tuple(out[k] for k in sorted(out))
+
+
 def contrary_levels() -> list[tuple[str, str]]:
     """``(KEY, LEVEL)`` of every choice left out of the plausible space, for a scenario input."""
     used = set().union(*(scenarios.entries(s) for s in SCENARIO_ORDER))
@@ -96,17 +129,41 @@ def claim_column(key: str) -> str:
 
 
 @functools.cache
-def _free_acceleration() -> dict:
-    """§2.3.2's free acceleration (Table III at the register's ``machine_aux.J``; no sample input
-    enters it, so it is computed once per process)."""
-    return thesis.free_acceleration_metrics()
+def _free_acceleration(J: float | None = None) -> dict:
+    """§2.3.2's free acceleration of Table III at inertia ``J`` (the register's
+    ``machine_aux.J`` if None), computed once per process and value."""
+    return thesis.free_acceleration_metrics(J=J)
+
+
+def free_acceleration_of(point: dict) -> dict:
+    """§2.3.2's free acceleration at a point's inputs. It runs Table III's linear model
+    (:func:`hbrake.thesis.free_acceleration_metrics`, as §2.3.2 does), so of a point only the
+    3-hp machine's inertia ``machine_aux.J`` enters it (the register's if the point has none).
+
+    Parameters
+    ----------
+    point : dict
+        ``{SECTION.KEY: value}``, e.g. a sample or a scenario's resolved ``parameters``.
+
+    Returns
+    -------
+    dict
+        :func:`hbrake.thesis.free_acceleration_metrics`.
+    """
+    J = point.get("machine_aux.J")
+    return _free_acceleration(None if J is None else float(J))
 
 
 def compare_runs(results: dict) -> pd.DataFrame:
     """:func:`hbrake.thesis.compare` of the scenario runs ``results`` (scenario to
-    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration."""
+    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration at the runs' inputs
+    (the plug run's ``machine_aux.J``, else the hybrid's)."""
+    params: dict = {}
+    for s in ("hybrid", "plug"):
+        if s in results:
+            params |= results[s].parameters
     return thesis.compare(
-        {s: r.metrics for s, r in results.items()} | {"free_acceleration": _free_acceleration()}
+        {s: r.metrics for s, r in results.items()} | {"free_acceleration": free_acceleration_of(params)}
     )
 
 
@@ -157,23 +214,29 @@ def claims_table(
     n: int, seed: int, contrary_n: int, workers: int = 2, engine: str = "scipy", rtol: float = 1e-6
 ) -> pd.DataFrame:
     """The claims sweep: an LHS of ``n`` samples of the plausible space, then one of
-    ``contrary_n`` samples per contrary choice (that choice set), every sample evaluated by
-    :func:`evaluate`.
+    ``contrary_n`` samples per contrary choice (that choice set) and per side space
+    (:data:`SIDE_SPACES`; an input a side space varies is NaN, at its held value, in the
+    other spaces' rows), every sample evaluated by :func:`evaluate`.
 
     Returns
     -------
     pandas.DataFrame
-        One row per sample: ``space``, ``sample`` (within its space), the union inputs, then
+        One row per sample: ``space``, ``sample`` (within its space), the inputs, then
         :func:`evaluate`'s columns and ``wall_s``.
     """
     fs = union_factors()
-    parts: list[tuple[str, pd.DataFrame, dict]] = [(PLAUSIBLE, sample_table("lhs", n, seed, fs), {})]
+    parts: list[tuple[str, pd.DataFrame, dict, tuple[Factor, ...]]] = [
+        (PLAUSIBLE, sample_table("lhs", n, seed, fs), {}, fs)
+    ]
     for key, level in contrary_levels():
-        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}))
+        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}, fs))
+    for label in SIDE_SPACES:
+        sfs = side_factors(label)
+        parts.append((label, sample_table("lhs", contrary_n, seed + 2, sfs), {}, sfs))
     labels: list[tuple[str, int, dict]] = []
-    for label, table, fixed in parts:
+    for label, table, fixed, pfs in parts:
         for k in table.index:
-            point = {f.name: _plain(table.at[k, f.name]) for f in fs} | fixed
+            point = {f.name: _plain(table.at[k, f.name]) for f in pfs} | fixed
             labels.append((label, int(k), point))
     chunks = [labels[i : i + 4] for i in range(0, len(labels), 4)]
     tasks = [
@@ -194,7 +257,7 @@ def claims_table(
         rec.pop("sample")
         rows.append({"space": label, "sample": k, **point, **rec})
     frame = pd.DataFrame(rows)
-    for f in fs:
+    for f in {f.name: f for _, _, _, pfs in parts for f in pfs}.values():
         frame[f.name] = frame[f.name].astype("str" if f.levels else "float64")
     return frame
 
@@ -462,10 +525,29 @@ def compared_rows(defaults: pd.DataFrame) -> pd.DataFrame:
     return thesis.substantive(defaults).query("metric != ''").set_index("id")
 
 
-def split_rows(defaults: pd.DataFrame) -> tuple[list[str], list[str]]:
-    """The fixed split of the compared substantive rows: sorted by id, alternately fit, judge."""
-    ids = sorted(compared_rows(defaults).index)
-    return ids[0::2], ids[1::2]
+def split_rows(defaults: pd.DataFrame, leave_out: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
+    """The fixed split of the compared substantive rows into fit and judge rows, a group
+    (:func:`hbrake.thesis.groups`: rows that are one value) on one side: the groups sorted by
+    name and taken alternately, fit then judge.
+
+    Parameters
+    ----------
+    defaults : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table (its verdicts do not matter).
+    leave_out : tuple of str
+        Ids of rows in neither half (the calibration's thesis inconsistencies).
+
+    Returns
+    -------
+    tuple of list of str
+        The fit rows and the judge rows, each sorted by id.
+    """
+    rows = compared_rows(defaults).drop(index=list(leave_out), errors="ignore").reset_index()
+    by_group = rows.groupby(thesis.group_of(rows), sort=True)["id"]
+    halves: tuple[list[str], list[str]] = ([], [])
+    for k, (_, ids) in enumerate(by_group):
+        halves[k % 2].extend(ids)
+    return sorted(halves[0]), sorted(halves[1])
 
 
 def residuals(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
@@ -499,11 +581,19 @@ def space_table() -> pd.DataFrame:
                 "allowed": allowed,
                 "plausible": e.plausible_text,
                 "varied": varied,
-                "beside (contradicts)": ", ".join(e.contrary),
+                "beside (contradicts)": ", ".join(e.contrary + _sides_of(k)),
                 "why": e.plausible_reason or "",
             }
         )
     return pd.DataFrame(rows)
+
+
+def _sides_of(name: str) -> tuple[str, ...]:
+    """The side spaces that vary ``name``, with the range they give it, for :func:`space_table`."""
+    e = assumptions.register()[name]
+    return tuple(
+        f"{label}: [{e.low:g}, {e.high:g}] {e.unit}" for label, names in SIDE_SPACES.items() if name in names
+    )
 
 
 def _ci(s: float, lo: float, hi: float) -> str:
@@ -547,9 +637,11 @@ def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
 
 
 def contrary_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """The share of ``full`` among the evidence at each side space (columns ``full at LABEL``), in %,
-    with the share of the space that is evidence in brackets."""
+    """The share of ``full`` among the evidence at each contrary choice (columns ``full at
+    KEY=LEVEL``), then at each side space (:data:`SIDE_SPACES`), in %, with the share of the space
+    that is evidence in brackets."""
     cols = [c.removeprefix("full at ") for c in shares.columns if c.startswith("full at ")]
+    cols.sort(key=lambda c: c in SIDE_SPACES)
     out = shares[["claim"]].copy()
     out["plausible space"] = [
         f"{_pct(f)} ({_pct(e)})" for f, e in zip(shares.full_share, shares.evidence_share, strict=True)
@@ -731,6 +823,7 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
         ],
         "claims": list(thesis.claim_keys()),
         "factors": [f.describe() for f in union_factors()],
+        "side_spaces": {label: [f.describe() for f in side_factors(label)] for label in SIDE_SPACES},
         **spec,
     }
     sweep._write_json(sweep.manifest_path(path), doc)
@@ -750,7 +843,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m hbrake.robustness", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=SWEEPS_DIR)
     ap.add_argument("--n", type=int, default=1100, help="samples of the plausible space (claims)")
-    ap.add_argument("--contrary-n", type=int, default=24, help="samples per contrary choice")
+    ap.add_argument(
+        "--contrary-n", type=int, default=24, help="samples per contrary choice and per side space"
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base samples per scenario")
