@@ -141,11 +141,9 @@ def test_scorecard_values(runs, cmp):
 
     st = claims(runs["default"])
     v = report.scorecard_values(st, cmp["default"], negative_slip(runs["default"]["regen"])[1])
-    assert (
-        v["intro_n_full"] + v["intro_n_partial"] + v["intro_n_not_reproduced"]
-        == v["intro_n_claims"]
-        == len(st)
-    )
+    statuses = v["intro_n_full"] + v["intro_n_partial"] + v["intro_n_not_reproduced"]
+    assert statuses == v["intro_n_counted"] == len(st) - v["intro_n_setup"] - v["intro_n_not_evidence"]
+    assert v["intro_n_claims"] == len(st) and v["intro_n_setup"] >= 1
     assert v["intro_n_inputs"] + v["intro_n_identities"] + v["intro_n_substantive"] == v["intro_n_rows"]
     n = report.verdict_counts(cmp["default"], "default")
     assert v["intro_n_sub_compared"] == n["n_default_compared"] <= v["intro_n_sub_groups"]
