@@ -28,7 +28,9 @@ from hbrake.thesis import (
     STATUSES,
     VERDICTS,
     compare,
+    counted,
     free_acceleration_metrics,
+    groups,
     negative_slip,
     substantive,
     thesis_values,
@@ -150,10 +152,12 @@ def claims_table(status: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
         {
             "claim": st["default"].claim,
             "thesis": st["default"].thesis,
+            "kind": st["default"].kind,
             "status (default)": st["default"].status,
             "status (thesis coupling)": st["thesis"].status,
             "evidence (default)": st["default"].evidence,
             "rule": st["default"].rule,
+            "condition of evidence": st["default"].condition,
         }
     ).set_index("claim")
 
@@ -162,8 +166,13 @@ def claim_counts(status: Mapping[str, pd.DataFrame]) -> dict[str, int]:
     """``n_claims_<full|partial|not>_<variant>``: how many claims have each status."""
     out = {}
     for v in VARIANTS:
-        c = status[v].status.value_counts()
-        for s, k in (("full", "full"), ("partial", "partial"), ("not reproduced", "not")):
+        c = status[v][status[v]["kind"] == "substantive"].status.value_counts()
+        for s, k in (
+            ("full", "full"),
+            ("partial", "partial"),
+            ("not reproduced", "not"),
+            ("not evidence", "noev"),
+        ):
             out[f"n_claims_{k}_{v}"] = int(c.get(s, 0))
     return out
 
@@ -186,21 +195,30 @@ def scorecard_values(
     Returns
     -------
     dict
-        ``intro_n_claims`` and ``intro_n_<full|partial|not_reproduced>`` (claims);
+        ``intro_n_claims`` (all), ``intro_n_setup`` (decided by the set-up, not counted),
+        ``intro_n_counted`` (substantive and evidence) and
+        ``intro_n_<full|partial|not_reproduced|not_evidence>`` (the substantive claims' statuses);
         ``intro_n_rows``, ``intro_n_inputs``, ``intro_n_identities`` and ``intro_n_substantive``
-        (thesis rows by kind); ``intro_n_sub_<compared|reproduced|qualitative|not_reproduced>``
-        (verdicts of the substantive rows); ``intro_slip_left_out_pct``; ``intro_q_factor``.
+        (thesis rows by kind); ``intro_n_sub_groups`` (the groups of the substantive rows: rows
+        that are one value count once, :func:`hbrake.thesis.groups`);
+        ``intro_n_sub_<compared|reproduced|qualitative|not_reproduced>`` (verdicts of those
+        groups) and ``intro_n_sub_rows_compared`` (the compared rows they hold);
+        ``intro_slip_left_out_pct``; ``intro_q_factor``.
     """
-    counts = status.status.value_counts()
+    subst = status[status["kind"] == "substantive"]
+    counts = subst.status.value_counts()
     out: dict[str, int | float] = {f"intro_n_{s.replace(' ', '_')}": int(counts.get(s, 0)) for s in STATUSES}
     out["intro_n_claims"] = len(status)
+    out["intro_n_setup"] = int((status["kind"] == "setup").sum())
+    out["intro_n_counted"] = len(counted(status))
     k = kind_counts(comparison)
     out["intro_n_rows"] = len(comparison)
     out["intro_n_inputs"] = k["n_kind_simulation_input"]
     out["intro_n_identities"] = k["n_kind_model_identity"]
     out["intro_n_substantive"] = k["n_kind_substantive"]
+    out["intro_n_sub_groups"] = k["n_groups_substantive"]
     v = verdict_counts(comparison, "sub")
-    for name in ("compared", "reproduced", "qualitative", "not_reproduced"):
+    for name in ("compared", "reproduced", "qualitative", "not_reproduced", "rows_compared"):
         out[f"intro_n_sub_{name}"] = v[f"n_sub_{name}"]
     out["intro_slip_left_out_pct"] = 100.0 * float(slip_left_out)
     out["intro_q_factor"] = float(QUALITATIVE_FACTOR)
@@ -276,21 +294,40 @@ def comparison_table(c: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict_counts(c: pd.DataFrame, variant: str) -> dict[str, int]:
-    """``n_<variant>_<verdict>`` and ``n_<variant>_compared`` of the substantive rows of a
-    comparison (:func:`hbrake.thesis.substantive`): the counts the pages quote."""
+    """The counts the pages quote of the substantive rows of a comparison
+    (:func:`hbrake.thesis.substantive`), by group (:func:`hbrake.thesis.groups`: rows that are
+    one value count once, with their worst verdict) and by row.
+
+    Parameters
+    ----------
+    c : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table.
+    variant : str
+        The prefix of the names.
+
+    Returns
+    -------
+    dict
+        ``n_<variant>_<verdict>`` and ``n_<variant>_compared`` (groups);
+        ``n_<variant>_rows_<verdict>`` and ``n_<variant>_rows_compared`` (rows).
+    """
     s = substantive(c)
-    n = s.verdict.value_counts()
-    out = {f"n_{variant}_{v.replace(' ', '_')}": int(n.get(v, 0)) for v in VERDICTS}
-    out[f"n_{variant}_compared"] = int((s.verdict != "not compared").sum())
+    out: dict[str, int] = {}
+    for unit, t in (("", groups(s)), ("rows_", s)):
+        n = t.verdict.value_counts()
+        out |= {f"n_{variant}_{unit}{v.replace(' ', '_')}": int(n.get(v, 0)) for v in VERDICTS}
+        out[f"n_{variant}_{unit}compared"] = int((t.verdict != "not compared").sum())
     return out
 
 
 def kind_counts(c: pd.DataFrame) -> dict[str, int]:
     """``n_kind_<kind>``: how many thesis rows have each kind (``simulation input`` as
-    ``n_kind_simulation_input``), and ``n_kind_other`` (the rows that are not substantive)."""
+    ``n_kind_simulation_input``), ``n_kind_other`` (the rows that are not substantive) and
+    ``n_groups_substantive`` (the groups of the substantive rows, :func:`hbrake.thesis.groups`)."""
     n = c.kind.value_counts()
     out = {f"n_kind_{k.replace(' ', '_')}": int(n.get(k, 0)) for k in KINDS}
     out["n_kind_other"] = len(c) - len(substantive(c))
+    out["n_groups_substantive"] = len(groups(substantive(c)))
     return out
 
 
@@ -303,16 +340,17 @@ def kind_table(c: pd.DataFrame) -> pd.DataFrame:
 
 
 def verdict_table(cmp: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
-    """Verdict counts of the substantive rows of both variants side by side."""
+    """Verdict counts of the substantive rows of both variants side by side, by group (one
+    value, :func:`hbrake.thesis.groups`) and by row."""
     cols = {"default": "default (power coupling)", "thesis": "thesis coupling (i = i_qs)"}
-    return pd.DataFrame(
-        {
-            cols[v]: pd.Series(
-                {k: int(substantive(cmp[v]).verdict.value_counts().get(k, 0)) for k in VERDICTS}
+    out = {}
+    for v in VARIANTS:
+        s = substantive(cmp[v])
+        for unit, t in (("groups", groups(s)), ("rows", s)):
+            out[f"{cols[v]}, {unit}"] = pd.Series(
+                {k: int(t.verdict.value_counts().get(k, 0)) for k in VERDICTS}
             )
-            for v in VARIANTS
-        }
-    )
+    return pd.DataFrame(out)
 
 
 def distance(thesis: float, ours: float) -> float:
@@ -597,8 +635,13 @@ def attribution_values(
     return {k: float(v) for k, v in out.items()}
 
 
+INCONSISTENCY = "thesis inconsistency"
+"""The cause kind of a row whose thesis value contradicts the thesis's own stated inputs or
+another of its values (the calibration leaves such rows out of its fit)."""
+
+
 #: The kinds of cause a deviation from the thesis is attributed to.
-CAUSE_KINDS = ("coupling", "assumption", "thesis inconsistency", "unknown")
+CAUSE_KINDS = ("coupling", "assumption", INCONSISTENCY, "unknown")
 
 
 def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tuple[str, str]]:
@@ -621,15 +664,15 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         "plug_braking_duration": ("assumption", "plug.voltage_ratio, machine_aux.J"),
         "plug_t_v_restore": ("assumption", "as plug_t_stop (same instant)"),
         "plug_v_batt_before": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"its pack model (eq. 2.52, App. 3) sits above {N(aux.V_nom):.0f} V near full charge",
         ),
         "plug_v_batt_after": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"as plug_v_batt_before: {N(aux.V_nom):.0f} V is the nominal, not the open-circuit voltage",
         ),
         "plug_v_batt_drop": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"its {th('plug_i_peak'):.0f} A peak through the Appendix-3 pack's R = {N(aux.R):.3f} ohm "
             f"drops {aux.R * th('plug_i_peak'):.0f} V on R alone; with i = i_qs ours drops "
             f"{N(T['plug']['v_batt_before_brake_v'] - T['plug']['v_batt_min_braking_v']):.0f} V "
@@ -637,7 +680,7 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         ),
         "plug_i_peak": ("coupling", "also plug.voltage_ratio"),
         "plug_i_rated_ratio": (
-            "thesis inconsistency",
+            INCONSISTENCY,
             f"{th('plug_i_peak'):.0f} A / {th('plug_i_rated_ratio'):.0f} = "
             f"{th('plug_i_peak') / th('plug_i_rated_ratio'):.1f} A, but I_b = {N(p3.I_b):.1f} A (Table III)",
         ),
@@ -672,6 +715,21 @@ def causes(runs: Mapping[str, Mapping[str, scenarios.Result]]) -> dict[str, tupl
         ),
         "hyb_soc_change": ("coupling", "sign; the magnitude is not reproduced by either coupling"),
     }
+
+
+def thesis_inconsistencies(cause: Mapping[str, tuple[str, str]]) -> list[str]:
+    """Ids of the rows :func:`causes` attributes to a thesis inconsistency, sorted.
+
+    Parameters
+    ----------
+    cause : mapping
+        :func:`causes`.
+
+    Returns
+    -------
+    list of str
+    """
+    return sorted(i for i, (kind, _) in cause.items() if kind == INCONSISTENCY)
 
 
 def causes_table(cause: Mapping[str, tuple[str, str]], cmp: Mapping[str, pd.DataFrame]) -> pd.DataFrame:

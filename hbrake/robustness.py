@@ -20,7 +20,11 @@ the Wilson interval conservative).
 (:attr:`hbrake.assumptions.Entry.contrary`: it contradicts what the thesis states it did, or
 conservation of energy) is evaluated in a table of its own: the same design over the
 plausible space with that one choice set (``space`` column ``KEY=LEVEL``), so its share is
-reported beside the plausible one, never mixed into it.
+reported beside the plausible one, never mixed into it. Likewise a mechanism the thesis states
+is held as stated in the plausible space, and its real-world counterpart is a *side space*
+(:data:`SIDE_SPACES`): the plausible design with the named inputs varied over their allowed
+range (``space`` column: the side space's label), e.g. ``a real contactor`` for the plugging
+phase swap's supply angle, which §3.2.1's ω_e → −ω_e holds at 0°.
 
 The screening (Morris) and variance (Sobol') analyses use :func:`hbrake.sweep.run` with
 ``space="plausible"`` per scenario. ``make sweeps`` (:func:`main`) writes everything under
@@ -40,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hbrake import assumptions, scenarios, thesis
+from hbrake import assumptions, scenarios, simulate, thesis
 from hbrake._sweep_design import Factor, factors, sample_table
 from hbrake._validate import exit_with
 from hbrake.display import Number as N
@@ -75,6 +79,35 @@ def union_factors() -> tuple[Factor, ...]:
     return tuple(out[k] for k in sorted(out))
 
 
+SIDE_SPACES: dict[str, tuple[str, ...]] = {"a real contactor": ("plug.switch_angle_deg",)}
+"""Side spaces, label to the inputs they vary over their allowed range (the plausible space
+holds them as the thesis states). ``a real contactor``: §3.2.1 plugs by ω_e → −ω_e, which
+chapter 3 shows is the phase swap at supply angle 0 (``[plug.switch_angle_deg]`` in
+``data/assumptions.toml``); a contactor swaps two phases at whatever angle it closes, uniform
+over the 180° period."""
+
+
+def side_factors(label: str) -> tuple[Factor, ...]:
+    """The factors of the side space ``label`` (:data:`SIDE_SPACES`): the plausible space's,
+    and its inputs over their allowed (register) range.
+
+    Parameters
+    ----------
+    label : str
+        A key of :data:`SIDE_SPACES`.
+
+    Returns
+    -------
+    tuple of hbrake._sweep_design.Factor
+        Sorted by name.
+    """
+    out = {f.name: f for f in union_factors()}
+    for name in SIDE_SPACES[label]:
+        scenario = next(s for s in SCENARIO_ORDER if name in scenarios.entries(s))
+        out[name] = factors(scenario, vary=[name])[0]
+    return tuple(out[k] for k in sorted(out))
+
+
 def contrary_levels() -> list[tuple[str, str]]:
     """``(KEY, LEVEL)`` of every choice left out of the plausible space, for a scenario input."""
     used = set().union(*(scenarios.entries(s) for s in SCENARIO_ORDER))
@@ -90,23 +123,47 @@ def inputs_of(scenario: str, point: dict) -> dict:
 # --- one sample ---------------------------------------------------------------------------
 
 
-def claim_column(k: int) -> str:
-    """Column of the status of claim ``k`` (the order of :func:`hbrake.thesis.claims`)."""
-    return f"claim:{k}"
+def claim_column(key: str) -> str:
+    """Column of the status of claim ``key`` (:data:`hbrake.thesis.CLAIMS`)."""
+    return f"claim:{key}"
 
 
 @functools.cache
-def _free_acceleration() -> dict:
-    """§2.3.2's free acceleration (Table III at the register's ``machine_aux.J``; no sample input
-    enters it, so it is computed once per process)."""
-    return thesis.free_acceleration_metrics()
+def _free_acceleration(J: float | None = None) -> dict:
+    """§2.3.2's free acceleration of Table III at inertia ``J`` (the register's
+    ``machine_aux.J`` if None), computed once per process and value."""
+    return thesis.free_acceleration_metrics(J=J)
+
+
+def free_acceleration_of(point: dict) -> dict:
+    """§2.3.2's free acceleration at a point's inputs. It runs Table III's linear model
+    (:func:`hbrake.thesis.free_acceleration_metrics`, as §2.3.2 does), so of a point only the
+    3-hp machine's inertia ``machine_aux.J`` enters it (the register's if the point has none).
+
+    Parameters
+    ----------
+    point : dict
+        ``{SECTION.KEY: value}``, e.g. a sample or a scenario's resolved ``parameters``.
+
+    Returns
+    -------
+    dict
+        :func:`hbrake.thesis.free_acceleration_metrics`.
+    """
+    J = point.get("machine_aux.J")
+    return _free_acceleration(None if J is None else float(J))
 
 
 def compare_runs(results: dict) -> pd.DataFrame:
     """:func:`hbrake.thesis.compare` of the scenario runs ``results`` (scenario to
-    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration."""
+    :class:`~hbrake.scenarios.Result`), with §2.3.2's free acceleration at the runs' inputs
+    (the plug run's ``machine_aux.J``, else the hybrid's)."""
+    params: dict = {}
+    for s in ("hybrid", "plug"):
+        if s in results:
+            params |= results[s].parameters
     return thesis.compare(
-        {s: r.metrics for s, r in results.items()} | {"free_acceleration": _free_acceleration()}
+        {s: r.metrics for s, r in results.items()} | {"free_acceleration": free_acceleration_of(params)}
     )
 
 
@@ -123,22 +180,21 @@ def evaluate(point: dict, engine: str = "scipy", rtol: float = 1e-6) -> dict:
     Returns
     -------
     dict
-        ``status`` (``ok``/``failed``), ``cause``; ``SCENARIO:METRIC`` for every metric of each
-        run; ``claim:K`` the status of claim K; ``verdict:ID`` and ``ours:ID`` for every
-        compared thesis row; ``neg_slip_share`` and ``neg_slip_left_out`` of the regen run.
+        ``status`` (``ok``/``failed``), ``cause``; the claims' evidence values
+        (:func:`hbrake.thesis.evidence_values`: ``RUN:METRIC`` of every scenario and companion run,
+        and what the claims derive from the frames); ``claim:KEY`` the status of each claim;
+        ``verdict:ID`` and ``ours:ID`` for every compared thesis row.
     """
     try:
         results = {s: scenarios.run(s, inputs_of(s, point), rtol=rtol, engine=engine) for s in SCENARIO_ORDER}
-        row: dict = {"status": "ok", "cause": ""}
-        for s, res in results.items():
-            row.update({f"{s}:{m}": float(v) for m, v in res.metrics.items()})
-        table = thesis.claims(results)
-        row.update({claim_column(k): st for k, st in enumerate(table["status"])})
-        comp = compare_runs(results)
+        results = thesis.companion_runs(results, engine, rtol)
+        e = thesis.evidence_values(results)
+        row: dict = {"status": "ok", "cause": "", **e}
+        row.update({claim_column(k): st for k, (st, _) in thesis.judge_all(e).items()})
+        comp = compare_runs({s: results[s] for s in SCENARIO_ORDER})
         for _, r in comp[comp["metric"] != ""].iterrows():
             row[f"verdict:{r['id']}"] = r["verdict"]
             row[f"ours:{r['id']}"] = float(r["ours"])
-        row["neg_slip_share"], row["neg_slip_left_out"] = thesis.negative_slip(results["regen"])
     except Exception as exc:  # a failed sample is a row with its cause
         row = {"status": "failed", "cause": f"{type(exc).__name__}: {' '.join(str(exc).split())}"}
     return row
@@ -158,23 +214,29 @@ def claims_table(
     n: int, seed: int, contrary_n: int, workers: int = 2, engine: str = "scipy", rtol: float = 1e-6
 ) -> pd.DataFrame:
     """The claims sweep: an LHS of ``n`` samples of the plausible space, then one of
-    ``contrary_n`` samples per contrary choice (that choice set), every sample evaluated by
-    :func:`evaluate`.
+    ``contrary_n`` samples per contrary choice (that choice set) and per side space
+    (:data:`SIDE_SPACES`; an input a side space varies is NaN, at its held value, in the
+    other spaces' rows), every sample evaluated by :func:`evaluate`.
 
     Returns
     -------
     pandas.DataFrame
-        One row per sample: ``space``, ``sample`` (within its space), the union inputs, then
+        One row per sample: ``space``, ``sample`` (within its space), the inputs, then
         :func:`evaluate`'s columns and ``wall_s``.
     """
     fs = union_factors()
-    parts: list[tuple[str, pd.DataFrame, dict]] = [(PLAUSIBLE, sample_table("lhs", n, seed, fs), {})]
+    parts: list[tuple[str, pd.DataFrame, dict, tuple[Factor, ...]]] = [
+        (PLAUSIBLE, sample_table("lhs", n, seed, fs), {}, fs)
+    ]
     for key, level in contrary_levels():
-        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}))
+        parts.append((f"{key}={level}", sample_table("lhs", contrary_n, seed + 1, fs), {key: level}, fs))
+    for label in SIDE_SPACES:
+        sfs = side_factors(label)
+        parts.append((label, sample_table("lhs", contrary_n, seed + 2, sfs), {}, sfs))
     labels: list[tuple[str, int, dict]] = []
-    for label, table, fixed in parts:
+    for label, table, fixed, pfs in parts:
         for k in table.index:
-            point = {f.name: _plain(table.at[k, f.name]) for f in fs} | fixed
+            point = {f.name: _plain(table.at[k, f.name]) for f in pfs} | fixed
             labels.append((label, int(k), point))
     chunks = [labels[i : i + 4] for i in range(0, len(labels), 4)]
     tasks = [
@@ -195,7 +257,7 @@ def claims_table(
         rec.pop("sample")
         rows.append({"space": label, "sample": k, **point, **rec})
     frame = pd.DataFrame(rows)
-    for f in fs:
+    for f in {f.name: f for _, _, _, pfs in parts for f in pfs}.values():
         frame[f.name] = frame[f.name].astype("str" if f.levels else "float64")
     return frame
 
@@ -246,9 +308,48 @@ def _holds(frame: pd.DataFrame, col: str, good: str) -> pd.Series:
     return frame[col].where(ok).map(lambda v: None if pd.isna(v) else v == good)
 
 
+DECIDES = 0.20
+"""A choice *decides* a claim when the claim's share of full moves by more than this (20 points)
+between two of the choice's levels."""
+CHOICES = ("foc.regen_bound", "foc.voltage_limit")
+"""The choice inputs every claim's shares are broken down by (crossed), besides the choices the
+Morris screening ranks in the top :data:`MORRIS_TOP` for the claim's metrics."""
+MORRIS_TOP = 3
+
+
+def evidence_share(frame: pd.DataFrame, key: str) -> dict:
+    """Claim ``key``'s shares in ``frame`` (failed samples left out): ``evidence_*`` the share of
+    the samples that are evidence for it (:data:`hbrake.thesis.NOT_EVIDENCE` is not), ``full_*``
+    and ``partial_share`` the shares of *full* and *partial* among those, with Wilson intervals.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Rows of a claims sweep (``status`` and ``claim:KEY`` columns).
+    key : str
+        A key of :data:`hbrake.thesis.CLAIMS`.
+
+    Returns
+    -------
+    dict
+        ``evidence_{k,n,share,low,high}``, ``full_{k,n,share,low,high}``, ``partial_share``.
+    """
+    st = frame.loc[frame["status"] == "ok", claim_column(key)]
+    ev = st != thesis.NOT_EVIDENCE
+    full, part = share(st[ev] == "full"), share(st[ev] == "partial")
+    return (
+        {f"evidence_{x}": v for x, v in share(ev).items()}
+        | {f"full_{x}": v for x, v in full.items()}
+        | {"partial_share": part["share"]}
+    )
+
+
 def claim_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
-    """Per claim: the status at the defaults, the plausible share of ``full`` (and of
-    ``partial``) with Wilson intervals, and the share of ``full`` at each contrary choice.
+    """Per claim: its kind, the status at the defaults, and in the plausible space the share of
+    samples that are evidence for it and the share of *full* (and *partial*) among them, with
+    Wilson intervals; the same shares at each side space (``full at LABEL``, ``evidence at
+    LABEL``); and, for a claim judged with the reserve brake, the median and largest share of
+    the kinetic energy the friction brake took over its evidence.
 
     Parameters
     ----------
@@ -259,20 +360,93 @@ def claim_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
     """
     rows = []
     plaus = frame[frame["space"] == PLAUSIBLE]
-    for k, c in defaults.iterrows():
-        col = claim_column(int(k))
-        s = share(_holds(plaus, col, "full"))
-        part = share(_holds(plaus, col, "partial"))
-        row = {
-            "claim": c["claim"],
-            "at defaults": c["status"],
-            **{f"full_{x}": v for x, v in s.items()},
-            "partial_share": part["share"],
-        }
+    by_key = {c.key: c for c in thesis.CLAIMS}
+    for _, c in defaults.iterrows():
+        row = {"key": c["key"], "claim": c["claim"], "kind": c["kind"], "at defaults": c["status"]}
+        row |= evidence_share(plaus, c["key"])
         for label in sorted(set(frame["space"]) - {PLAUSIBLE}):
-            row[f"full at {label}"] = share(_holds(frame[frame["space"] == label], col, "full"))["share"]
+            side = evidence_share(frame[frame["space"] == label], c["key"])
+            row[f"full at {label}"], row[f"evidence at {label}"] = side["full_share"], side["evidence_share"]
+        run = by_key[c["key"]].friction
+        fr = _evidence_values(plaus, c["key"], f"{run}:friction_share") if run else np.array([])
+        row["friction_median"] = float(np.median(fr)) if fr.size else math.nan
+        row["friction_max"] = float(fr.max()) if fr.size else math.nan
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _evidence_values(frame: pd.DataFrame, key: str, col: str) -> np.ndarray:
+    """``col`` over the samples of ``frame`` that are evidence for claim ``key``."""
+    ok = frame[(frame["status"] == "ok") & (frame[claim_column(key)] != thesis.NOT_EVIDENCE)]
+    x = ok[col].to_numpy(float)
+    return x[np.isfinite(x)]
+
+
+def _scenario_metric(name: str) -> tuple[str, str]:
+    """``RUN:METRIC`` as (scenario, metric): a companion run reads its scenario's metrics."""
+    run, metric = name.split(":", 1)
+    return thesis.COMPANIONS[run][0] if run in thesis.COMPANIONS else run, metric
+
+
+def choices_of(key: str, morris: dict[str, pd.DataFrame]) -> list[str]:
+    """The choice inputs claim ``key``'s shares are broken down by: :data:`CHOICES` and every
+    choice the Morris screening (``morris``: scenario to :func:`hbrake.sweep.morris` table) ranks
+    in the top :data:`MORRIS_TOP` for one of the claim's metrics."""
+    choice = {f.name for f in union_factors() if f.levels}
+    out = list(CHOICES)
+    claim = next(c for c in thesis.CLAIMS if c.key == key)
+    for name in claim.metrics:
+        scenario, metric = _scenario_metric(name)
+        if scenario in morris and metric in set(morris[scenario]["metric"]):
+            top = morris_top(morris[scenario], metric, MORRIS_TOP)["input"]
+            out += [i for i in top if i in choice and i not in out]
+    return out
+
+
+def by_choice(frame: pd.DataFrame, key: str, choices: list[str]) -> pd.DataFrame:
+    """Claim ``key``'s shares (:func:`evidence_share`) in the plausible space at each level of each
+    choice in ``choices``, and at each combination of :data:`CHOICES`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``choice``, ``level``, then :func:`evidence_share`'s columns.
+    """
+    plaus = frame[frame["space"] == PLAUSIBLE]
+    rows = []
+    for c in choices:
+        for level, part in plaus.groupby(c, sort=True):
+            rows.append({"choice": c, "level": str(level), **evidence_share(part, key)})
+    for levels, part in plaus.groupby(list(CHOICES), sort=True):
+        rows.append(
+            {"choice": " × ".join(CHOICES), "level": ", ".join(map(str, levels))} | evidence_share(part, key)
+        )
+    return pd.DataFrame(rows)
+
+
+def deciding(table: pd.DataFrame) -> dict[str, tuple[float, str, float, str]]:
+    """The choices of a :func:`by_choice` table that decide the claim (:data:`DECIDES`): choice ->
+    (lowest share, its level, highest share, its level), single choices only."""
+    out = {}
+    for c, part in table[~table["choice"].str.contains("×")].groupby("choice", sort=False):
+        part = part.dropna(subset=["full_share"])
+        if len(part) < 2:
+            continue
+        lo, hi = part.loc[part.full_share.idxmin()], part.loc[part.full_share.idxmax()]
+        if hi.full_share - lo.full_share > DECIDES:
+            out[c] = (float(lo.full_share), lo.level, float(hi.full_share), hi.level)
+    return out
+
+
+def decided_sentence(claim: str, decided: dict) -> str:
+    """One sentence naming the choices that decide ``claim`` (:func:`deciding`), or saying none does."""
+    if not decided:
+        return f"{claim}: no choice moves its share by more than {N(100 * DECIDES):.0f} points."
+    parts = [
+        f"`{c}` (full in {N(100 * lo):.0f} % at {a}, {N(100 * hi):.0f} % at {b})"
+        for c, (lo, a, hi, b) in decided.items()
+    ]
+    return f"{claim}: decided by " + "; ".join(parts) + "."
 
 
 def value_shares(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
@@ -351,10 +525,29 @@ def compared_rows(defaults: pd.DataFrame) -> pd.DataFrame:
     return thesis.substantive(defaults).query("metric != ''").set_index("id")
 
 
-def split_rows(defaults: pd.DataFrame) -> tuple[list[str], list[str]]:
-    """The fixed split of the compared substantive rows: sorted by id, alternately fit, judge."""
-    ids = sorted(compared_rows(defaults).index)
-    return ids[0::2], ids[1::2]
+def split_rows(defaults: pd.DataFrame, leave_out: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
+    """The fixed split of the compared substantive rows into fit and judge rows, a group
+    (:func:`hbrake.thesis.groups`: rows that are one value) on one side: the groups sorted by
+    name and taken alternately, fit then judge.
+
+    Parameters
+    ----------
+    defaults : pandas.DataFrame
+        A :func:`hbrake.thesis.compare` table (its verdicts do not matter).
+    leave_out : tuple of str
+        Ids of rows in neither half (the calibration's thesis inconsistencies).
+
+    Returns
+    -------
+    tuple of list of str
+        The fit rows and the judge rows, each sorted by id.
+    """
+    rows = compared_rows(defaults).drop(index=list(leave_out), errors="ignore").reset_index()
+    by_group = rows.groupby(thesis.group_of(rows), sort=True)["id"]
+    halves: tuple[list[str], list[str]] = ([], [])
+    for k, (_, ids) in enumerate(by_group):
+        halves[k % 2].extend(ids)
+    return sorted(halves[0]), sorted(halves[1])
 
 
 def residuals(frame: pd.DataFrame, defaults: pd.DataFrame) -> pd.DataFrame:
@@ -388,44 +581,93 @@ def space_table() -> pd.DataFrame:
                 "allowed": allowed,
                 "plausible": e.plausible_text,
                 "varied": varied,
-                "beside (contradicts)": ", ".join(e.contrary),
+                "beside (contradicts)": ", ".join(e.contrary + _sides_of(k)),
                 "why": e.plausible_reason or "",
             }
         )
     return pd.DataFrame(rows)
 
 
+def _sides_of(name: str) -> tuple[str, ...]:
+    """The side spaces that vary ``name``, with the range they give it, for :func:`space_table`."""
+    e = assumptions.register()[name]
+    return tuple(
+        f"{label}: [{e.low:g}, {e.high:g}] {e.unit}" for label, names in SIDE_SPACES.items() if name in names
+    )
+
+
 def _ci(s: float, lo: float, hi: float) -> str:
     return "–" if not math.isfinite(s) else f"{N(100 * s):.0f} % [{N(100 * lo):.0f}, {N(100 * hi):.0f}]"
 
 
+def _pct(s: float) -> str:
+    return "–" if not math.isfinite(s) else f"{N(100 * s):.0f} %"
+
+
+def conditional(row) -> str:
+    """ "full in X % [CI] of the samples where it is evidence, which are Y % of the space" (a
+    ``setup`` claim: "decided by the set-up")."""
+    if row["kind"] == "setup":
+        return "decided by the set-up (not counted)"
+    if not row["full_n"]:
+        return f"never evidence ({_pct(row['evidence_share'])} of the space)"
+    return (
+        f"full in {_ci(row['full_share'], row['full_low'], row['full_high'])} of the samples where it is "
+        f"evidence, which are {_pct(row['evidence_share'])} of the space"
+    )
+
+
 def claims_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """:func:`claim_shares` for reading: percentages with the Wilson 95 % interval."""
-    out = pd.DataFrame(
+    """:func:`claim_shares` for reading: the conditional share with its Wilson 95 % interval, the
+    share of *partial*, the evidence count, and the friction brake's share where it takes part."""
+    friction = [
+        "" if not math.isfinite(m) else f"median {_pct(m)}, at most {_pct(x)}"
+        for m, x in zip(shares["friction_median"], shares["friction_max"], strict=True)
+    ]
+    return pd.DataFrame(
         {
             "claim": shares["claim"],
             "at the defaults": shares["at defaults"],
-            "full in the plausible space (95 % CI)": [
-                _ci(s, lo, hi)
-                for s, lo, hi in zip(shares.full_share, shares.full_low, shares.full_high, strict=True)
-            ],
-            "partial": [f"{N(100 * p):.0f} %" for p in shares["partial_share"]],
-            "samples": shares["full_n"].astype(int),
+            "in the plausible space (95 % CI)": [conditional(r) for _, r in shares.iterrows()],
+            "partial": [_pct(p) for p in shares["partial_share"]],
+            "evidence samples": shares["full_n"].astype(int),
+            "friction brake's share of the kinetic energy": friction,
         }
     )
-    return out
 
 
 def contrary_display(shares: pd.DataFrame) -> pd.DataFrame:
-    """The share of ``full`` at each contrary choice (columns ``full at KEY=LEVEL``), in %."""
-    cols = [c for c in shares.columns if c.startswith("full at ")]
+    """The share of ``full`` among the evidence at each contrary choice (columns ``full at
+    KEY=LEVEL``), then at each side space (:data:`SIDE_SPACES`), in %, with the share of the space
+    that is evidence in brackets."""
+    cols = [c.removeprefix("full at ") for c in shares.columns if c.startswith("full at ")]
+    cols.sort(key=lambda c: c in SIDE_SPACES)
     out = shares[["claim"]].copy()
-    out["plausible space"] = [f"{N(100 * s):.0f} %" for s in shares["full_share"]]
+    out["plausible space"] = [
+        f"{_pct(f)} ({_pct(e)})" for f, e in zip(shares.full_share, shares.evidence_share, strict=True)
+    ]
     for c in cols:
-        out[c.removeprefix("full at ")] = [
-            ("–" if not math.isfinite(s) else f"{N(100 * s):.0f} %") for s in shares[c]
+        out[c] = [
+            f"{_pct(f)} ({_pct(e)})"
+            for f, e in zip(shares[f"full at {c}"], shares[f"evidence at {c}"], strict=True)
         ]
     return out
+
+
+def choice_display(table: pd.DataFrame) -> pd.DataFrame:
+    """A :func:`by_choice` table for reading."""
+    return pd.DataFrame(
+        {
+            "choice": table["choice"],
+            "level": table["level"],
+            "samples": table["evidence_n"].astype(int),
+            "evidence": [_pct(e) for e in table["evidence_share"]],
+            "full among the evidence (95 % CI)": [
+                _ci(s, lo, hi)
+                for s, lo, hi in zip(table.full_share, table.full_low, table.full_high, strict=True)
+            ],
+        }
+    )
 
 
 def values_display(shares: pd.DataFrame) -> pd.DataFrame:
@@ -505,9 +747,11 @@ def plot_morris(table: pd.DataFrame, metrics: list[str], title: str = ""):
 
 
 def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
-    """Plausible share (dot) with its Wilson 95 % interval (bar) of every claim and thesis value."""
+    """Plausible share (dot) with its Wilson 95 % interval (bar) of every substantive claim (among
+    the samples that are evidence for it) and thesis value; ``setup`` claims are left out."""
     import matplotlib.pyplot as plt
 
+    claims = claims[claims["kind"] == "substantive"]
     labels = list(claims["claim"]) + [
         f"{q} ({i})" for i, q in zip(values["id"], values["quantity"], strict=True)
     ]
@@ -522,7 +766,7 @@ def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
     ax.set_yticks(y, [lab if len(lab) < 70 else lab[:67] + "…" for lab in labels], fontsize=7.5)
     ax.invert_yaxis()
     ax.set_xlim(-0.02, 1.02)
-    ax.set_xlabel("share of the plausible space in which the verdict holds (Wilson 95 %)")
+    ax.set_xlabel("share in which the verdict holds (claims: of their evidence; Wilson 95 %)")
     ax.axhline(len(claims) - 0.5, color="grey", lw=0.8)
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
@@ -574,16 +818,22 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
         "finished": sweep._now(),
         "format": "parquet",
         "columns": list(frame.columns),
-        "metrics": [f"{s}:{m.name}" for s in SCENARIO_ORDER for m in metrics.REGISTRY if m.fn is not None],
-        "claims": list(thesis.claims({s: scenarios.run(s) for s in SCENARIO_ORDER})["claim"]),
+        "metrics": [
+            f"{s}:{m}" for s in (*SCENARIO_ORDER, *thesis.COMPANIONS) for m in metrics.result_names()
+        ],
+        "claims": list(thesis.claim_keys()),
         "factors": [f.describe() for f in union_factors()],
+        "side_spaces": {label: [f.describe() for f in side_factors(label)] for label in SIDE_SPACES},
         **spec,
     }
     sweep._write_json(sweep.manifest_path(path), doc)
 
 
-MORRIS_R = {"plug": 12, "regen": 10, "hybrid": 8}
+MORRIS_R = {"plug": 20, "regen": 20, "hybrid": 20}
 """Morris trajectories per scenario (``make sweeps``)."""
+ENGINE = "idaklu"
+"""The engine of the stored sweeps: the compiled one, tested to agree with the reference within
+0.1 % on every variant (``tests/integration/test_idaklu.py``), at its default tolerance."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -592,21 +842,35 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m hbrake.robustness", description=main.__doc__)
     ap.add_argument("--out", type=Path, default=SWEEPS_DIR)
-    ap.add_argument("--n", type=int, default=256, help="samples of the plausible space (claims)")
-    ap.add_argument("--contrary-n", type=int, default=24, help="samples per contrary choice")
+    ap.add_argument("--n", type=int, default=1100, help="samples of the plausible space (claims)")
+    ap.add_argument(
+        "--contrary-n", type=int, default=24, help="samples per contrary choice and per side space"
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=10)
-    ap.add_argument("--sobol-n", type=int, default=64, help="Saltelli base samples (plug, regen)")
-    ap.add_argument("--sobol-n-hybrid", type=int, default=32, help="Saltelli base samples (hybrid)")
+    ap.add_argument("--sobol-n", type=int, default=256, help="Saltelli base samples per scenario")
+    ap.add_argument("--engine", default=ENGINE, choices=simulate.ENGINES)
+    ap.add_argument("--morris-r", type=int, default=None, help="Morris trajectories (default: MORRIS_R)")
     a = ap.parse_args(argv)
     a.out.mkdir(parents=True, exist_ok=True)
-    rtol = 1e-6
+    engine = a.engine
+    rtol = simulate.DEFAULT_RTOL[engine]
     t0 = time.perf_counter()
     for s in SCENARIO_ORDER:
         out = a.out / f"morris_{s}.parquet"
         for p in (out, sweep.manifest_path(out)):
             p.unlink(missing_ok=True)
-        sweep.run(s, "morris", MORRIS_R[s], a.seed, out=out, workers=a.workers, rtol=rtol, space="plausible")
+        sweep.run(
+            s,
+            "morris",
+            a.morris_r or MORRIS_R[s],
+            a.seed,
+            out=out,
+            workers=a.workers,
+            engine=engine,
+            rtol=rtol,
+            space="plausible",
+        )
         print(f"morris {s}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     for s in SCENARIO_ORDER:
         mt = sweep.morris(sweep.load(a.out / f"morris_{s}.parquet"))
@@ -617,23 +881,24 @@ def main(argv: list[str] | None = None) -> int:
         sweep.run(
             s,
             "saltelli",
-            a.sobol_n_hybrid if s == "hybrid" else a.sobol_n,
+            a.sobol_n,
             a.seed,
             vary=keep,
             out=out,
             workers=a.workers,
+            engine=engine,
             rtol=rtol,
             space="plausible",
         )
         print(f"sobol {s} on {keep}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
     started = sweep._now()
-    frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, rtol=rtol)
+    frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, engine=engine, rtol=rtol)
     spec = {
         "design": "lhs",
         "n": a.n,
         "contrary_n": a.contrary_n,
         "seed": a.seed,
-        "engine": "scipy",
+        "engine": engine,
         "rtol": rtol,
     }
     write_claims(frame, a.out, spec, started)

@@ -174,19 +174,89 @@ def test_share_leaves_out_failed_samples():
     assert math.isnan(robustness.share(pd.Series([], dtype=object))["share"])
 
 
+def _defaults(key: str) -> pd.DataFrame:
+    c = next(c for c in thesis.CLAIMS if c.key == key)
+    return pd.DataFrame({"key": [key], "claim": [c.claim], "kind": [c.kind], "status": ["full"]})
+
+
 def test_claim_shares_count_full_only_and_keep_contrary_apart():
     frame = pd.DataFrame(
         {
             "space": ["plausible"] * 4 + ["foc.regen_bound=none"] * 2,
             "status": ["ok", "ok", "ok", "failed", "ok", "ok"],
-            "claim:0": ["full", "partial", "full", None, "not reproduced", "not reproduced"],
+            "claim:hybrid_shorter": ["full", "partial", "full", None, "not reproduced", "not reproduced"],
         }
     )
-    defaults = pd.DataFrame({"claim": ["c0"], "status": ["full"]})
-    out = robustness.claim_shares(frame, defaults).iloc[0]
+    out = robustness.claim_shares(frame, _defaults("hybrid_shorter")).iloc[0]
     assert (out["full_k"], out["full_n"]) == (2, 3)
     assert out["partial_share"] == pytest.approx(1 / 3)
     assert out["full at foc.regen_bound=none"] == 0.0
+
+
+def test_not_evidence_counts_neither_for_nor_against():
+    """The review's defect: a hybrid that never charges the battery counted as reducing its charge
+    current. Such samples are *not evidence*: out of the share, and the evidence share says so."""
+    frame = pd.DataFrame(
+        {
+            "space": ["plausible"] * 5,
+            "status": ["ok"] * 5,
+            "claim:hybrid_charge": ["full", "not evidence", "not evidence", "not evidence", "not reproduced"],
+        }
+    )
+    out = robustness.claim_shares(frame, _defaults("hybrid_charge")).iloc[0]
+    assert (out["full_k"], out["full_n"]) == (1, 2)  # counted as full it would be 4 of 5
+    assert out["evidence_share"] == pytest.approx(2 / 5)
+    text = robustness.conditional(out)
+    assert "of the samples where it is evidence, which are 40 % of the space" in text
+
+
+def test_a_hybrid_that_never_charges_is_not_evidence():
+    """Judged from the runs' values: a peak charge current of round-off size (1e-12 A) is not
+    charging, so the claim is not evidence; a real charge current is judged."""
+    claim = next(c for c in thesis.CLAIMS if c.key == "hybrid_charge")
+    e = {"hybrid:i_batt_peak_charge_a": -1e-12, "regen:i_batt_peak_charge_a": -50.0}
+    assert claim.judge(e)[0] == thesis.NOT_EVIDENCE
+    assert claim.judge({**e, "hybrid:i_batt_peak_charge_a": -30.0})[0] == "full"
+    assert claim.judge({**e, "hybrid:i_batt_peak_charge_a": -60.0})[0] == "not reproduced"
+
+
+def test_a_part_that_is_not_evidence_is_left_out():
+    claim = next(c for c in thesis.CLAIMS if c.key == "hybrid_regenerates")
+    e = {"hybrid:energy_to_battery_j": -1.0, "regen:energy_to_battery_j": -2.0, "hybrid:soc_end_pct": 1.0}
+    e["hybrid:soc_start_pct"] = 1.0
+    st, text = claim.judge(e)
+    assert st == "not reproduced" and "less than regeneration alone: not evidence" in text
+    assert (
+        claim.judge({**e, "regen:energy_to_battery_j": 2.0, "hybrid:energy_to_battery_j": 1.0})[0] == "full"
+    )
+
+
+def test_setup_claims_are_shown_and_not_counted():
+    table = pd.DataFrame(
+        {"kind": ["setup", "substantive", "substantive"], "status": ["full", "full", "not evidence"]}
+    )
+    assert len(thesis.counted(table)) == 1
+    setup = [c for c in thesis.CLAIMS if c.kind == "setup"]
+    assert setup and all(len(c.reason) > 40 for c in setup)
+
+
+def test_a_choice_that_moves_a_share_by_more_than_20_points_decides_it():
+    n = 40
+    frame = pd.DataFrame(
+        {
+            "space": ["plausible"] * n,
+            "status": ["ok"] * n,
+            "foc.regen_bound": ["omega_e", "power"] * (n // 2),
+            "foc.voltage_limit": ["off"] * (n // 2) + ["on"] * (n // 2),
+            "claim:regen_returns": ["not reproduced", "full"] * (n // 2),
+        }
+    )
+    table = robustness.by_choice(frame, "regen_returns", list(robustness.CHOICES))
+    dec = robustness.deciding(table)
+    assert set(dec) == {"foc.regen_bound"}
+    assert dec["foc.regen_bound"] == (0.0, "omega_e", 1.0, "power")
+    assert "decided by `foc.regen_bound`" in robustness.decided_sentence("c", dec)
+    assert "no choice" in robustness.decided_sentence("c", {})
 
 
 # --- the stored sweeps reproduce ----------------------------------------------------------
@@ -263,6 +333,23 @@ def _resimulated_claims(n: int) -> None:
 
 
 @pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
+def test_stored_statuses_follow_from_the_stored_evidence():
+    """Every stored claim status is what the registry decides from the stored values of its run:
+    a status typed or left over from another rule would fail here."""
+    frame = robustness.load_claims()
+    ok = frame[frame.status == "ok"]
+    assert len(ok) > 0
+    for _, row in ok.iterrows():
+        e = {
+            k: float(v)
+            for k, v in row.items()
+            if ":" in k and not k.startswith(("claim:", "verdict:", "ours:"))
+        }
+        for key, (st, _) in thesis.judge_all(e).items():
+            assert row[robustness.claim_column(key)] == st, (row["space"], row["sample"], key)
+
+
+@pytest.mark.skipif(not STORED.is_file(), reason="no stored sweeps (make sweeps)")
 def test_stored_claims_sample_resimulates():
     """The reduced check of make test: one sample."""
     _resimulated_claims(1)
@@ -306,11 +393,36 @@ def test_split_is_fixed_disjoint_and_covers_the_compared_substantive_rows():
     from hbrake import thesis
 
     rows = thesis.thesis_values()
-    fake = thesis.compare({})  # every row, verdicts aside: the split depends on ids and kinds only
+    fake = thesis.compare({})  # every row, verdicts aside: the split depends on ids, kinds, groups
     fit, judge = robustness.split_rows(fake)
     subst = set(rows[(rows.kind == thesis.SUBSTANTIVE) & (rows.metric != "")].id)
     assert set(fit) | set(judge) == subst and not set(fit) & set(judge)
-    assert abs(len(fit) - len(judge)) <= 1 and fit == sorted(fit)
+    assert fit == sorted(fit) and judge == sorted(judge)
+    n_groups = {
+        h: len(set(thesis.group_of(rows[rows.id.isin(ids)]))) for h, ids in (("f", fit), ("j", judge))
+    }
+    assert abs(n_groups["f"] - n_groups["j"]) <= 1
+
+
+def test_split_keeps_a_group_on_one_side():
+    """Sorted by id and taken alternately, plug_t_stop (fit) and plug_t_v_restore (judge), one
+    instant, fell on both sides; the split by group cannot separate them, and leaves out what
+    it is told to."""
+    from hbrake import thesis
+
+    fake = thesis.compare({})
+    fit, judge = robustness.split_rows(fake)
+    for ids in (
+        ["plug_t_stop", "plug_t_v_restore", "plug_braking_duration"],
+        ["hyb_t_stop", "hyb_braking_duration"],
+    ):
+        assert set(ids) <= set(fit) or set(ids) <= set(judge), ids
+    g = thesis.group_of(fake.set_index("id", drop=False))
+    for grp in set(g[g.index.isin(fit)]):
+        assert not set(g[g == grp].index) & set(judge), grp
+    out = ("plug_v_batt_drop", "plug_i_rated_ratio")
+    fit2, judge2 = robustness.split_rows(fake, leave_out=out)
+    assert not set(out) & set(fit2 + judge2) and set(fit2 + judge2) | set(out) == set(fit + judge)
 
 
 def test_influential_ranks_by_normalised_mu_star():
@@ -347,3 +459,37 @@ def test_cli_sweep_space_plausible(tmp_path, capsys):
     frame = sweep.load(out)
     assert frame.attrs["sweep"]["space"] == "plausible" and frame["plug.voltage_ratio"].min() >= 0.816
     assert cli.main([*args, "--space", "wide"]) == 2  # a bad choice is bad input
+
+
+def test_free_acceleration_follows_the_samples_inertia():
+    """The free-acceleration row is computed at each sample's machine_aux.J (it was computed
+    once, at the register's J, whatever the sample)."""
+    from types import SimpleNamespace
+
+    def fa(J):
+        run = SimpleNamespace(metrics={}, parameters={"machine_aux.J": J})
+        c = robustness.compare_runs({"plug": run}).set_index("id")
+        return float(c.loc["fa_t_rated_speed", "ours"])
+
+    light, heavy = fa(0.05), fa(0.15)
+    assert light < heavy and heavy / light == pytest.approx(3.0, rel=0.1)  # ~ J at one torque curve
+    assert robustness.free_acceleration_of({})["t_rated_speed_s"] == pytest.approx(fa(0.089))
+
+
+def test_the_thesis_stated_switching_angle_is_held_and_varied_beside(monkeypatch):
+    """§3.2.1's omega_e -> -omega_e is the phase swap at 0 deg: the plausible space holds it
+    there (it varied 0-180 deg), and the side space 'a real contactor' varies it over its
+    period, in rows of its own."""
+    angle = "plug.switch_angle_deg"
+    assert angle not in {f.name for f in robustness.union_factors()}
+    side = {f.name: f for f in robustness.side_factors("a real contactor")}
+    assert (side[angle].low, side[angle].high, side[angle].periodic) == (0.0, 180.0, True)
+    assert set(side) - {angle} == {f.name for f in robustness.union_factors()}
+    monkeypatch.setattr(robustness, "evaluate", lambda point, engine, rtol: {"status": "ok", "cause": ""})
+    frame = robustness.claims_table(4, 1, 3, workers=0)
+    held = frame[frame.space != "a real contactor"]
+    assert held[angle].isna().all() and len(held) == 4 + 3 * len(robustness.contrary_levels())
+    varied = frame.loc[frame.space == "a real contactor", angle]
+    assert len(varied) == 3 and varied.between(0.0, 180.0).all() and varied.nunique() == 3
+    row = robustness.space_table().set_index("input").loc[angle]
+    assert row.varied == "no (one value)" and "a real contactor: [0, 180] deg" in row["beside (contradicts)"]
