@@ -41,6 +41,7 @@ THESIS_INPUTS = DATA_DIR / "scenario_thesis.toml"
 EXPECTED = {
     "assumption": (
         "machine_main.J",
+        "machine_main.parameters",
         "machine_aux.J",
         "machine_aux.saturation",
         "machine_aux.sat_a",
@@ -68,6 +69,8 @@ EXPECTED = {
         "hybrid.engage_fraction",
         "hybrid.voltage_ratio",
         "hybrid.R_ext_referred",
+        "battery.cell_discharge_C",
+        "battery.cell_charge_C",
     ),
     "thesis": (
         "plug.t_brake",

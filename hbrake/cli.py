@@ -268,9 +268,12 @@ def _shown(p) -> Any:
     return lambda x: "null" if _finite(x) is None else text(x, p)
 
 
-def _overrides(scenario: str, pairs: list[str]) -> dict:
-    """``{SECTION.KEY: text}``; every pair is checked, also one that a later pair overrides."""
-    out = {}
+def _overrides(scenario: str, pairs: list[str], variant: str = "thesis") -> dict:
+    """``{SECTION.KEY: text}``: the overrides of ``variant`` (:data:`hbrake.variants.VARIANTS`),
+    then the ``--set`` pairs on top; every pair is checked, also one that a later pair overrides."""
+    from hbrake.variants import overrides as variant_overrides
+
+    out = dict(variant_overrides(variant, scenario))
     for pair in pairs:
         key, sep, value = pair.partition("=")
         key, value = key.strip(), value.strip()
@@ -378,13 +381,14 @@ def _no_csv_with_json(args) -> None:
         )
 
 
-def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> dict:
+def run_document(res, overrides: dict | None = None, engine: str = "scipy", variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake run --json``.
 
     Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``engine``,
-    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``inputs``
-    (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the
-    ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
+    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``variant`` (the
+    name of :data:`hbrake.variants.VARIANTS` the run starts from, ``thesis`` by default),
+    ``inputs`` (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides``
+    (the variant's and the ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
     :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
     convention or ``""``).
     """
@@ -399,6 +403,7 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
         **version_fields(),
         "scenario": res.scenario,
         **_settings(res, engine),
+        "variant": variant,
         "inputs": dict(res.parameters),
         "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
         "overrides": {k: res.parameters[k] for k in overrides or {}},
@@ -418,7 +423,7 @@ def _settings(res, engine: str) -> dict:
 
 def _cmd_run(args) -> int:
     _no_csv_with_json(args)
-    overrides = _overrides(args.scenario, args.set)
+    overrides = _overrides(args.scenario, args.set, args.variant)
     target = _Output.open("--csv", args.csv) if args.csv is not None else None
     try:
         res = run(args.scenario, overrides, engine=args.engine)
@@ -428,11 +433,12 @@ def _cmd_run(args) -> int:
         if target is not None:
             target.discard()
     if args.json:
-        _print(_dumps(run_document(res, overrides, args.engine)))
+        _print(_dumps(run_document(res, overrides, args.engine, args.variant)))
     elif args.csv != "-":
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
-        _print("# {}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, **settings))
+        named = "" if args.variant == "thesis" else f" (variant {args.variant})"
+        _print("# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings))
         rtol = settings["rtol"]
         _print("\n".join(f"{k:{width}s} {metric_text(k, v, rtol)}" for k, v in res.metrics.items()))
     return EXIT_OK
@@ -667,7 +673,7 @@ def _envelope_text(summary, key: str) -> str:
 def _cmd_sweep(args) -> int:
     from hbrake import sweep
 
-    sets = _overrides(args.scenario, args.set)
+    sets = _overrides(args.scenario, args.set, args.variant)
     try:
         frame = sweep.run(
             args.scenario,
@@ -774,6 +780,7 @@ def _epilog() -> str:
         "  hbrake run plug                      # the metrics, one per line",
         "  hbrake run regen --json              # version, inputs, metrics and units as JSON",
         "  hbrake run hybrid --set hybrid.aux_supply=pack --csv hybrid.csv",
+        "  hbrake run regen --variant realisable  # the inverter's voltage limit on (field weakening)",
         "  hbrake params regen                  # every input --set can change, and why",
         "  hbrake params regen --json           # the same as JSON (value, unit, ranges, sweep)",
         "  hbrake compare --csv compare.csv     # every thesis value vs ours",
@@ -804,6 +811,18 @@ def _set_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _variant_arg(p: argparse.ArgumentParser) -> None:
+    from hbrake.variants import REASONS
+
+    p.add_argument(
+        "--variant",
+        default="thesis",
+        metavar="NAME",
+        help="start from a named variant; --set applies on top: "
+        + "; ".join(f"{k} ({v})" for k, v in REASONS.items()),
+    )
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
     from hbrake.simulate import ENGINES
@@ -827,6 +846,7 @@ def parser() -> argparse.ArgumentParser:
     )
     _scenario_arg(r)
     _set_arg(r)
+    _variant_arg(r)
     r.add_argument(
         "--csv", metavar="PATH", help="write the time series as CSV ('-' = stdout, not with --json)"
     )
@@ -963,6 +983,7 @@ def _sweep_parser(sub, scen: str) -> None:
         "plausible range/choices (plausible_low/high, plausible in the register)",
     )
     _set_arg(w)
+    _variant_arg(w)
     w.add_argument("--out", required=True, metavar="FILE", help="the table: FILE.parquet or FILE.csv")
     where = w.add_mutually_exclusive_group()
     where.add_argument(

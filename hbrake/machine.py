@@ -175,8 +175,30 @@ class InductionMachineParameters:
 
 def thesis_table_ii() -> InductionMachineParameters:
     """The 50-hp main traction motor (Table II), J from the register."""
+    return main_machine("table_ii")
+
+
+MAIN_MACHINES = {"table_ii": "table_ii_50hp.toml", "krause_50hp": "krause_50hp.toml"}
+"""The main motor's parameter sets (register ``machine_main.parameters``): choice -> data file."""
+
+
+def main_machine(parameters: str = "table_ii") -> InductionMachineParameters:
+    """The 50-hp main motor of parameter set ``parameters`` (:data:`MAIN_MACHINES`), J from the register.
+
+    Parameters
+    ----------
+    parameters : str
+        ``table_ii`` (Table II as printed, the default) or ``krause_50hp`` (Krause, Wasynczuk &
+        Sudhoff 2002, the thesis's reference [12]; ``data/krause_50hp.toml``).
+
+    Returns
+    -------
+    InductionMachineParameters
+    """
+    if parameters not in MAIN_MACHINES:
+        raise ParameterError(f"machine_main.parameters = {parameters!r} is not one of {', '.join(MAIN_MACHINES)}")
     return InductionMachineParameters.from_toml(
-        DATA_DIR / "table_ii_50hp.toml", assumptions.number_value("machine_main.J"), "50-hp main motor"
+        DATA_DIR / MAIN_MACHINES[parameters], assumptions.number_value("machine_main.J"), "50-hp main motor"
     )
 
 

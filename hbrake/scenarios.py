@@ -47,6 +47,7 @@ from hbrake.machine import (
     MagnetisingCurve,
     dq_model,
     frame_change,
+    main_machine,
     thesis_table_ii,
     thesis_table_iii,
 )
@@ -130,7 +131,7 @@ def _aux_dq(v: dict, m: InductionMachineParameters) -> DqModel:
 
 
 def _foc_machine(v: dict, J_total: float) -> FocMachine:
-    m = dataclasses.replace(thesis_table_ii(), J=v["machine_main.J"])
+    m = dataclasses.replace(main_machine(v["machine_main.parameters"]), J=v["machine_main.J"])
     lam_rated = m.L_m / m.L_s * m.V_phase_peak / m.omega_b
     limited = v["foc.voltage_limit"] == "on"
     return FocMachine(
