@@ -50,6 +50,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hbrake import assumptions
 from hbrake._validate import (
     DATA_DIR,
     MAX_SAMPLES,
@@ -229,6 +230,45 @@ def thesis_pack_aux() -> BatteryParameters:
     """The 220-V, 6.5-Ah pack of the 3-hp auxiliary motor, scaled from the cell (Appendix 3)."""
     V_nom, Q = _pack_rating("aux")
     return BatteryParameters.from_cell(thesis_cell(), V_nom, Q, "220-V 6.5-Ah auxiliary pack")
+
+
+@dataclass(frozen=True)
+class CurrentLimits:
+    """A pack's current limits (A, magnitudes): ``N_p`` cells in parallel times the cell's rating."""
+
+    charge: float
+    """Largest charge current (A, magnitude; the model's current is then negative)."""
+    discharge: float
+    """Largest continuous discharge current (A)."""
+
+
+def current_limits(pack: str) -> CurrentLimits:
+    """The charge and discharge current limits of ``pack`` (Appendix 3's packs).
+
+    The cell rating is a register assumption (``battery.cell_charge_C``,
+    ``battery.cell_discharge_C``: C-rates of the 3.3 V / 2.3 Ah cell of §2.4, from its maker's
+    published guideline; the thesis states none), so a limit is
+    ``N_p × C-rate × Q_cell = C-rate × Q_pack``, with ``N_p = Q/Q_cell`` cells in parallel
+    (eqs A3.1–A3.5's scaling).
+
+    Parameters
+    ----------
+    pack : str
+        ``main`` (460 V, 100 Ah) or ``aux`` (220 V, 6.5 Ah).
+
+    Returns
+    -------
+    CurrentLimits
+        In A (magnitudes).
+    """
+    packs = {"main": thesis_pack_main, "aux": thesis_pack_aux}
+    if pack not in packs:
+        raise ParameterError(f"pack = {pack!r} is not one of {', '.join(packs)}")
+    p = packs[pack]()
+    q_cell = thesis_cell().Q
+    per_cell_charge = assumptions.number_value("battery.cell_charge_C") * q_cell
+    per_cell_discharge = assumptions.number_value("battery.cell_discharge_C") * q_cell
+    return CurrentLimits(charge=p.N_parallel * per_cell_charge, discharge=p.N_parallel * per_cell_discharge)
 
 
 # --- model, eqs 2.51–2.53 -----------------------------------------------------------

@@ -11,6 +11,7 @@ page's prose quotes, keyed by their glue names.
 from __future__ import annotations
 
 import math
+from functools import cache
 from collections.abc import Mapping
 from typing import Any
 
@@ -709,3 +710,154 @@ def causes_counts(table: pd.DataFrame) -> dict[str, int]:
 def free_acceleration_pair() -> tuple[dict, dict]:
     """Free acceleration at the thesis's 220 V and at Table III's rated phase peak."""
     return free_acceleration_metrics(), free_acceleration_metrics(v_qs=thesis_table_iii().V_phase_peak)
+
+
+# --- the realisable reference and Krause's machine (issue 22, points 7 and 8) -----------------
+
+MACHINE_VARIANTS = {"table_ii": {}, "krause_50hp": {"machine_main.parameters": "krause_50hp"}}
+"""The main motor's parameter sets the report compares (register ``machine_main.parameters``)."""
+
+
+@cache
+def results(variant: str = "thesis", machine: str = "table_ii") -> dict[str, scenarios.Result]:
+    """The three scenarios of a named variant (:data:`hbrake.variants.VARIANTS`), cached per process.
+
+    Parameters
+    ----------
+    variant : str
+        ``thesis`` (the thesis model, every input at its default) or ``realisable``.
+    machine : str
+        The main motor's parameter set (:data:`MACHINE_VARIANTS`): ``table_ii`` (default) or
+        ``krause_50hp``.
+
+    Returns
+    -------
+    dict
+        ``{scenario: Result}`` for ``plug``, ``regen`` and ``hybrid``.
+    """
+    from hbrake.variants import overrides
+
+    if machine not in MACHINE_VARIANTS:
+        raise ValueError(f"machine = {machine!r} is not one of {', '.join(MACHINE_VARIANTS)}")
+    out = {}
+    for s in scenarios.SCENARIOS:
+        o = overrides(variant, s)
+        if s != "plug":
+            o.update(MACHINE_VARIANTS[machine])
+        out[s] = scenarios.run(s, o or None)
+    return out
+
+
+def compared(variant: str = "thesis", machine: str = "table_ii") -> pd.DataFrame:
+    """:func:`hbrake.thesis.compare` of :func:`results` (free acceleration at its default)."""
+    fa = free_acceleration_metrics()
+    return compare({"free_acceleration": dict(fa), **{s: r.metrics for s, r in results(variant, machine).items()}})
+
+
+def side_by_side(columns: Mapping[str, tuple[str, str]]) -> pd.DataFrame:
+    """The compared values' verdicts under several (variant, machine) pairs, side by side.
+
+    Parameters
+    ----------
+    columns : mapping
+        Column label -> ``(variant, machine)``, e.g. ``{"thesis model": ("thesis", "table_ii"),
+        "realisable": ("realisable", "table_ii")}``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by the thesis row's ``id``: ``kind``, then per column ``ours (LABEL)`` and
+        ``verdict (LABEL)``; every row of ``data/thesis_values.csv``.
+    """
+    out: pd.DataFrame | None = None
+    for label, (variant, machine) in columns.items():
+        c = compared(variant, machine).set_index("id")
+        part = c[["ours", "verdict"]].rename(columns={"ours": f"ours ({label})", "verdict": f"verdict ({label})"})
+        out = c[["kind"]].join(part) if out is None else out.join(part)
+    assert out is not None
+    return out
+
+
+def side_by_side_counts(table: pd.DataFrame, label: str) -> dict[str, int]:
+    """``{verdict: count}`` of the substantive rows of :func:`side_by_side`'s column ``label``."""
+    sub = table[table.kind == "substantive"][f"verdict ({label})"]
+    return {v: int((sub == v).sum()) for v in VERDICTS}
+
+
+def claims_of(variant: str = "thesis", machine: str = "table_ii") -> pd.DataFrame:
+    """:func:`hbrake.thesis.claims` of :func:`results` (for the claims table's realisable and
+    Krause columns)."""
+    from hbrake.thesis import claims
+
+    return claims(results(variant, machine))
+
+
+def demand_values(prefix: str = "dm") -> dict[str, float]:
+    """What the thesis model asks of the drive (issue 22, point 7), keyed by glue name.
+
+    From the default regen run (:func:`results`): ``<prefix>_vdq_max`` the peak ``|v_dq|`` of
+    the main motor before the supply cut (V), ``<prefix>_t_vdq_max`` when (s),
+    ``<prefix>_vlim_at_max`` the inverter's linear limit ``V_batt/sqrt(3)`` then (V),
+    ``<prefix>_ratio_max`` the peak of their ratio; ``<prefix>_T_brake`` the main motor's
+    peak braking torque (N m, magnitude), ``<prefix>_T_b`` Table II's base torque,
+    ``<prefix>_T_ratio`` their ratio; ``<prefix>_iqs_brake`` the peak ``|i_qs|`` while braking
+    (A), ``<prefix>_iqs_rated`` the rated peak ``sqrt(2) I_b`` (A) and ``<prefix>_iqs_ratio``.
+    """
+    from hbrake.machine import thesis_table_ii
+    from hbrake.study_braking import voltage_demand
+
+    r = results("thesis")["regen"]
+    d = voltage_demand(r)
+    k = int(np.argmax(d.v_dq.to_numpy()))
+    p = thesis_table_ii()
+    f = r.frame
+    braking = f[(f.time_s >= r.metrics["t_brake_s"]) & (f.time_s <= r.metrics["t_stop_s"])]
+    iqs = float(np.abs(braking.i_qs_main_A.to_numpy()).max())
+    T = abs(float(r.metrics["torque_peak_braking_main_nm"]))
+    rated = math.sqrt(2.0) * p.I_b
+    return {
+        f"{prefix}_vdq_max": float(d.v_dq.iloc[k]),
+        f"{prefix}_t_vdq_max": float(d.time_s.iloc[k]),
+        f"{prefix}_vlim_at_max": float(d.v_lim.iloc[k]),
+        f"{prefix}_ratio_max": float(d.ratio.max()),
+        f"{prefix}_T_brake": T,
+        f"{prefix}_T_b": p.T_b,
+        f"{prefix}_T_ratio": T / p.T_b,
+        f"{prefix}_iqs_brake": iqs,
+        f"{prefix}_iqs_rated": rated,
+        f"{prefix}_iqs_ratio": iqs / rated,
+    }
+
+
+REALISABLE_COLUMNS = {"thesis model": ("thesis", "table_ii"), "realisable": ("realisable", "table_ii")}
+"""The columns of the reproduction report's realisable comparison."""
+
+KRAUSE_COLUMNS = {
+    "Table II": ("thesis", "table_ii"),
+    "Krause 50 hp": ("thesis", "krause_50hp"),
+    "Krause 50 hp, realisable": ("realisable", "krause_50hp"),
+}
+"""The columns of the reproduction report's Krause-machine comparison."""
+
+
+def _claim_full(variant: str, machine: str) -> int:
+    return int((claims_of(variant, machine).status == "full").sum())
+
+
+def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> dict[str, int | float]:
+    """Glue values of a side-by-side comparison: per column ``<prefix>_<i>_<verdict>`` (counts
+    of the substantive rows, :data:`hbrake.thesis.VERDICTS` with ``_`` for spaces),
+    ``<prefix>_<i>_compared``, ``<prefix>_<i>_claims_full`` (claims full, of
+    ``<prefix>_n_claims``), and ``<prefix>_<i>_E_regen_kj`` (the regen stop's energy to the
+    battery, kJ); ``i`` is the column's position (0, 1, ...)."""
+    table = side_by_side(columns)
+    out: dict[str, int | float] = {}
+    for i, (label, (variant, machine)) in enumerate(columns.items()):
+        counts = side_by_side_counts(table, label)
+        for v, n in counts.items():
+            out[f"{prefix}_{i}_{v.replace(' ', '_')}"] = n
+        out[f"{prefix}_{i}_compared"] = sum(n for v, n in counts.items() if v != "not compared")
+        out[f"{prefix}_{i}_claims_full"] = _claim_full(variant, machine)
+        out[f"{prefix}_{i}_E_regen_kj"] = 1e-3 * float(results(variant, machine)["regen"].metrics["energy_to_battery_j"])
+    out[f"{prefix}_n_claims"] = len(claims_of())
+    return out
