@@ -9,6 +9,7 @@ import pytest
 
 from hbrake.scenarios import SCENARIOS, run
 from hbrake.simulate import DEFAULT_RTOL
+from hbrake.variants import overrides
 
 BASELINE_CASES = json.loads((Path(__file__).parent / "fixtures" / "metrics_baseline.json").read_text())
 
@@ -29,10 +30,11 @@ VARIANTS = {
     "plug_switch_angle_90": {"plug.switch_angle_deg": "90"},
     "hybrid_no_power_limit_braking": {"foc.power_limit_braking": "off"},
     "regen_no_slip_radius": {"vehicle.slip_radius": "off"},
-    "regen_voltage_limit": {"foc.voltage_limit": "on"},
-    "hybrid_voltage_limit": {"foc.voltage_limit": "on"},
     "plug_saturation": {"machine_aux.saturation": "on"},
     "hybrid_saturation": {"machine_aux.saturation": "on"},
+    "regen_realisable": overrides("realisable", "regen"),
+    "hybrid_realisable": overrides("realisable", "hybrid"),
+    "regen_krause": {"machine_main.parameters": "krause_50hp"},
 }
 """Every scenario and variant the invariant suite runs: name -> overrides."""
 

@@ -267,7 +267,7 @@ def test_run_json_is_one_object_with_inputs_units_and_version(capsys):
 
     assert cli.main(["run", "plug", "--set", "plug.R_ext=4", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    keys = ["version", "hbrake", "scenario", "engine", "rtol", "solver", "inputs", "input_units"]
+    keys = ["version", "hbrake", "scenario", "engine", "rtol", "solver", "variant", "inputs", "input_units"]
     assert list(doc) == [*keys, "overrides", "metrics", "units"]
     assert doc["version"] == doc["hbrake"] == cli.version()
     assert doc["scenario"] == "plug" and doc["engine"] == "scipy"
@@ -646,3 +646,31 @@ def test_plot_bad_set_and_quantity_refused(capsys):
     assert "plug.R_ext = -1.0 is out of range" in _one_line(capsys.readouterr().err)
     assert cli.main(["plot", "plug", "--quantity", "slip", "--out", "x.svg"]) == 2
     assert "invalid choice: 'slip'" in _one_line(capsys.readouterr().err)
+
+
+# --- named variants (issue 22, point 7) ----------------------------------------------------
+
+
+def test_unknown_variant_is_exit_2_in_one_line():
+    out = _run("run", "regen", "--variant", "nope")
+    assert out.returncode == 2
+    assert "--variant 'nope': not one of thesis, realisable" in _one_line(out.stderr)
+
+
+def test_variant_applies_its_overrides_and_set_goes_on_top(capsys):
+    from hbrake.scenarios import resolve
+    from hbrake.variants import overrides
+
+    assert cli.main(["run", "regen", "--variant", "realisable", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["variant"] == "realisable"
+    assert doc["inputs"] == resolve("regen", overrides("realisable", "regen"))
+    assert doc["inputs"]["foc.voltage_limit"] == "on" and doc["overrides"] == {"foc.voltage_limit": "on"}
+    assert cli.main(["run", "regen", "--variant", "realisable", "--set", "foc.voltage_limit=off", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["variant"] == "realisable" and doc["inputs"] == resolve("regen")
+
+
+def test_variant_named_in_the_text_header(capsys):
+    assert cli.main(["run", "plug", "--variant", "realisable"]) == 0
+    assert capsys.readouterr().out.startswith("# plug (variant realisable): engine scipy")

@@ -38,7 +38,7 @@ def test_on_reaches_the_brake_slower_and_field_weakened(study):
         # the flux follows its falling reference with the rotor time constant's lag
         assert v[f"vl_{sc}_lam_ref_brake"] < v[f"vl_{sc}_on_lam_brake"] < 0.9 * lam
     # and recovers the rated flux below base speed while braking
-    f = simulated("regen_voltage_limit").frame
+    f = simulated("regen_realisable").frame
     slow = f[(f.omega_m_rad_s < 0.5 * v["vl_wm_base"]) & (f.time_s > 3.0) & (f.time_s < 6.0)]
     assert np.allclose(slow.lambda_dr_main_Wb, lam, rtol=1e-3)
 
@@ -52,7 +52,7 @@ def test_regenerative_bound_scales_with_the_flux_squared(study):
 
 
 def test_compiled_path_runs_the_option():
-    ref = simulated("regen_voltage_limit")
+    ref = simulated("regen_realisable")
     res = run("regen", ON, engine="diffrax", rtol=COMPILED_RTOL["diffrax"])
     ours, theirs = json.loads(res.to_json()), json.loads(ref.to_json())
     for name, old in theirs.items():

@@ -410,3 +410,27 @@ def test_discharge_curve_bad_inputs():
         discharge_curve(CELL, 1.0, n=1)
     with pytest.raises(ParameterError, match=r"^current = 1000"):
         discharge_curve(CELL, 1000.0)
+
+
+# --- current limits from the cell rating (issue 22, point 9) ----------------------------------
+
+
+@pytest.mark.parametrize("pack", ["main", "aux"])
+def test_current_limits_are_cells_in_parallel_times_the_cell_rating(pack):
+    from hbrake.assumptions import number_value
+    from hbrake.battery import current_limits
+
+    Q_pack = read_toml(DATA_DIR / "packs.toml")[pack]["Q"]
+    Q_cell = read_toml(DATA_DIR / "cell_li_ion_3v3_2ah3.toml")["values"]["Q"]
+    n_p = Q_pack / Q_cell
+    lim = current_limits(pack)
+    assert lim.charge == pytest.approx(n_p * number_value("battery.cell_charge_C") * Q_cell, rel=1e-12)
+    assert lim.discharge == pytest.approx(n_p * number_value("battery.cell_discharge_C") * Q_cell, rel=1e-12)
+    assert 0 < lim.charge < lim.discharge
+
+
+def test_current_limits_unknown_pack_refused():
+    from hbrake.battery import current_limits
+
+    with pytest.raises(ParameterError, match="pack = 'x' is not one of main, aux"):
+        current_limits("x")

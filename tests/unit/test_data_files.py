@@ -21,6 +21,7 @@ from hbrake.vehicle import VehicleParameters
 # file name -> loader(path)
 LOADERS = {
     "table_ii_50hp.toml": lambda p: InductionMachineParameters.from_toml(p, J=1.662),
+    "krause_50hp.toml": lambda p: InductionMachineParameters.from_toml(p, J=1.662),
     "table_iii_3hp.toml": lambda p: InductionMachineParameters.from_toml(p, J=0.089),
     "cell_li_ion_3v3_2ah3.toml": BatteryParameters.from_toml,
     "table_i_vehicle.toml": VehicleParameters.from_toml,
@@ -327,3 +328,30 @@ def test_register_cache_follows_the_file(tmp_path, monkeypatch):
         monkeypatch.undo()
         assumptions.register.cache_clear()
     assert assumptions.value("foc.f_1") == 10000.0
+
+
+# --- Krause's 50-hp machine (issue 22, point 8) --------------------------------------------
+
+
+def test_krause_50hp_loads_and_its_base_values_follow_from_its_rating():
+    """T_B and I_B are transcribed by one source only: they must follow from the rating that
+    two sources give (50 hp, 460 V, 4 poles, 60 Hz): T_B = P_B/omega_bm, I_B = P_B/(3 V_ph,rms)."""
+    import math
+
+    k = InductionMachineParameters.from_toml(DATA_DIR / "krause_50hp.toml", J=1.662)
+    P_B = 50 * 746.0
+    assert k.T_b == pytest.approx(P_B / k.omega_sync_mech, rel=5e-3)
+    assert k.I_b == pytest.approx(P_B / (3 * k.V_ll_rms / math.sqrt(3)), rel=5e-3)
+
+
+def test_krause_50hp_is_a_different_machine_of_the_same_rating():
+    t2 = machine.main_machine("table_ii")
+    k = machine.main_machine("krause_50hp")
+    assert (k.V_ll_rms, k.P, k.f_b, k.T_b, k.I_b, k.J) == (t2.V_ll_rms, t2.P, t2.f_b, t2.T_b, t2.I_b, t2.J)
+    assert k.R_s != t2.R_s and k.X_m != t2.X_m
+    assert machine.thesis_table_ii() == t2
+
+
+def test_unknown_main_machine_refused():
+    with pytest.raises(ParameterError, match="machine_main.parameters = 'x' is not one of table_ii, krause_50hp"):
+        machine.main_machine("x")
