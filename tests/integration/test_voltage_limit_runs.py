@@ -16,7 +16,7 @@ ON = {"foc.voltage_limit": "on"}
 
 @pytest.fixture(scope="module")
 def study():
-    runs = {sc: (simulated(sc), simulated(f"{sc}_voltage_limit")) for sc in ("regen", "hybrid")}
+    runs = {sc: (simulated(sc), simulated(f"{sc}_realisable")) for sc in ("regen", "hybrid")}
     return study_braking.voltage_limit_study(runs)
 
 
