@@ -388,9 +388,9 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy", vari
     ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``variant`` (the
     name of :data:`hbrake.variants.VARIANTS` the run starts from, ``thesis`` by default),
     ``inputs`` (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides``
-    (the variant's and the ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
-    :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
-    convention or ``""``).
+    (the variant's and the ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and
+    ``units`` (per metric, from :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and
+    ``sign``, the sign convention or ``""``).
     """
     from hbrake.metrics import BY_NAME
 
@@ -438,7 +438,9 @@ def _cmd_run(args) -> int:
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
         named = "" if args.variant == "thesis" else f" (variant {args.variant})"
-        _print("# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings))
+        _print(
+            "# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings)
+        )
         rtol = settings["rtol"]
         _print("\n".join(f"{k:{width}s} {metric_text(k, v, rtol)}" for k, v in res.metrics.items()))
     return EXIT_OK

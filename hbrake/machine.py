@@ -196,7 +196,9 @@ def main_machine(parameters: str = "table_ii") -> InductionMachineParameters:
     InductionMachineParameters
     """
     if parameters not in MAIN_MACHINES:
-        raise ParameterError(f"machine_main.parameters = {parameters!r} is not one of {', '.join(MAIN_MACHINES)}")
+        raise ParameterError(
+            f"machine_main.parameters = {parameters!r} is not one of {', '.join(MAIN_MACHINES)}"
+        )
     return InductionMachineParameters.from_toml(
         DATA_DIR / MAIN_MACHINES[parameters], assumptions.number_value("machine_main.J"), "50-hp main motor"
     )

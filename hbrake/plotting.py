@@ -490,6 +490,120 @@ def plot_torque_slip(s_grid, curves: dict, machines: dict):
     return fig
 
 
+def _slip_modes(ax) -> None:
+    """The three modes of §2.3.1 written at the top of a slip axis, s = 0 and s = 1 drawn."""
+    for x in (0.0, 1.0):
+        ax.axvline(x, color="0.5", lw=0.8)
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    top = ax.get_ylim()[1]
+    for x, text in ((-0.5, "generating"), (0.5, "motoring"), (1.5, "braking")):
+        ax.text(x, top, text, ha="center", va="top", fontsize=8, color="0.35")
+
+
+def power_slip_curves(p, s_grid) -> tuple[np.ndarray, np.ndarray]:
+    """Mechanical power against slip at rated voltage and frequency (W): eq. 2.19 of the
+    approximate circuit (:func:`hbrake.machine.power_approx_circuit`) and the exact circuit's
+    torque times ``omega_m = (1 - s) omega_s`` (:func:`hbrake.machine.exact_circuit`).
+
+    Parameters
+    ----------
+    p : hbrake.machine.InductionMachineParameters
+        The machine.
+    s_grid : numpy.ndarray
+        Non-zero slips.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(P_eq219, P_exact)`` on ``s_grid``.
+    """
+    from hbrake.machine import exact_circuit, power_approx_circuit
+
+    V1 = p.V_ll_rms / math.sqrt(3.0)
+    P_219 = np.array([power_approx_circuit(p, V1, s) for s in s_grid])
+    P_exact = np.array([exact_circuit(p, V1, s)[0] * (1.0 - s) * p.omega_sync_mech for s in s_grid])
+    return P_219, P_exact
+
+
+def plot_power_slip(s_grid, machines: dict):
+    """Fig. 2.9: mechanical power against slip (eq. 2.19 and the exact circuit), one panel per machine.
+
+    Parameters
+    ----------
+    s_grid : numpy.ndarray
+        The slips (s = 0 left out).
+    machines : dict
+        Machine key to parameters, in the order of the panels (their ``name`` is the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Per panel the exact circuit and eq. 2.19 (kW), the modes of §2.3.1 written above:
+        the power is positive when motoring, negative when generating and braking.
+    """
+    fig, axes = new_figure(1, len(machines), sharex=True)
+    for ax, p in zip(np.atleast_1d(axes), machines.values(), strict=True):
+        P_219, P_exact = power_slip_curves(p, s_grid)
+        ax.plot(s_grid, 1e-3 * P_exact, label="exact circuit")
+        ax.plot(s_grid, 1e-3 * P_219, "--", label="eq. 2.19 (no $X_m$)")
+        ax.set_title(p.name)
+        label_axes(ax, "slip $s$ (–)", "mechanical power $P$ (kW)")
+        _slip_modes(ax)
+    place_legend(np.atleast_1d(axes)[-1])
+    return fig
+
+
+def plot_traction_characteristic(veh, omega_max: float):
+    """Fig. 2.2: the traction characteristic of eq. 2.15 for a vehicle (Table I).
+
+    Parameters
+    ----------
+    veh : hbrake.vehicle.VehicleParameters
+        The vehicle (its ``T_m``, ``P_m``, ``g_dr``, ``eta_dr``, ``r_w``, ``s_x``).
+    omega_max : float
+        Largest motor speed drawn (mechanical rad/s).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: the maximum tractive effort :func:`hbrake.vehicle.tractive_effort_max` (kN)
+        against the vehicle speed (eq. 2.9, km/h); below: the drive's torque limit
+        ``min(T_m, P_m/omega_m)`` (:meth:`hbrake.control.SpeedController.torque_limit`, N·m) and
+        its power (kW) against the motor speed; the base speed
+        ``P_m/T_m`` dashed, Table I's ``T_m`` and ``P_m`` marked as the thesis's values.
+    """
+    from hbrake.control import SpeedController
+    from hbrake.vehicle import tractive_effort_max, vehicle_speed
+
+    w = np.linspace(0.0, omega_max, 400)
+    F = np.array([tractive_effort_max(veh, x) for x in w])
+    v_kmh = np.array([3.6 * vehicle_speed(veh, x) for x in w])
+    limiter = SpeedController.from_bandwidth(1.0, 1.0, veh.T_m, veh.P_m)  # the drive's eq. 2.15 limit
+    T = np.asarray(limiter.torque_limit(w))
+    fig, (a1, a2) = new_figure(2, 1, sharex=False, figsize=(8.0, 6.5))
+    a1.plot(v_kmh, 1e-3 * F, label="maximum tractive effort, eq. 2.15")
+    v_b = 3.6 * vehicle_speed(veh, veh.omega_b_mech)
+    a1.axvline(v_b, color="0.5", lw=0.8, ls="--", label=f"base speed ({v_b:.0f} km/h)")
+    a1.set_title("tractive effort")
+    label_axes(a1, "vehicle speed $V_x$ (km/h)", "tractive effort $F_x$ (kN)")
+    lo, hi = a1.get_ylim()
+    y = lo + 0.1 * (hi - lo)
+    a1.text(0.5 * v_b, y, "constant torque", ha="center", va="bottom", fontsize=8, color="0.35")
+    a1.text(0.5 * (v_b + v_kmh[-1]), y, "constant power", ha="center", va="bottom", fontsize=8, color="0.35")
+    place_legend(a1)
+    a2.plot(w, T, label="torque limit $\\min(T_m, P_m/\\omega_m)$")
+    a2.plot(w, 1e-3 * T * w, label="power $T\\,\\omega_m$ (kW)")
+    for value, unit in ((veh.T_m, "N·m"), (1e-3 * veh.P_m, "kW")):
+        a2.axhline(value, **_next_thesis_style(a2, "level"), label=f"thesis Table I: {_fmt(value)} {unit}")
+    a2.axvline(
+        veh.omega_b_mech, color="0.5", lw=0.8, ls="--", label=f"base speed ({veh.omega_b_mech:.0f} rad/s)"
+    )
+    a2.set_title("motor limits")
+    label_axes(a2, "motor speed $\\omega_m$ (rad/s)", "torque (N·m), power (kW)")
+    place_legend(a2)
+    return fig
+
+
 def plot_free_acceleration(fa, p, tv):
     """Figs 2.16–2.17: rotor speed against time, torque against speed, with the thesis values.
 

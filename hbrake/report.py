@@ -11,8 +11,8 @@ page's prose quotes, keyed by their glue names.
 from __future__ import annotations
 
 import math
-from functools import cache
 from collections.abc import Mapping
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -751,7 +751,9 @@ def results(variant: str = "thesis", machine: str = "table_ii") -> dict[str, sce
 def compared(variant: str = "thesis", machine: str = "table_ii") -> pd.DataFrame:
     """:func:`hbrake.thesis.compare` of :func:`results` (free acceleration at its default)."""
     fa = free_acceleration_metrics()
-    return compare({"free_acceleration": dict(fa), **{s: r.metrics for s, r in results(variant, machine).items()}})
+    return compare(
+        {"free_acceleration": dict(fa), **{s: r.metrics for s, r in results(variant, machine).items()}}
+    )
 
 
 def side_by_side(columns: Mapping[str, tuple[str, str]]) -> pd.DataFrame:
@@ -772,7 +774,9 @@ def side_by_side(columns: Mapping[str, tuple[str, str]]) -> pd.DataFrame:
     out: pd.DataFrame | None = None
     for label, (variant, machine) in columns.items():
         c = compared(variant, machine).set_index("id")
-        part = c[["ours", "verdict"]].rename(columns={"ours": f"ours ({label})", "verdict": f"verdict ({label})"})
+        part = c[["ours", "verdict"]].rename(
+            columns={"ours": f"ours ({label})", "verdict": f"verdict ({label})"}
+        )
         out = c[["kind"]].join(part) if out is None else out.join(part)
     assert out is not None
     return out
@@ -858,6 +862,8 @@ def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> di
             out[f"{prefix}_{i}_{v.replace(' ', '_')}"] = n
         out[f"{prefix}_{i}_compared"] = sum(n for v, n in counts.items() if v != "not compared")
         out[f"{prefix}_{i}_claims_full"] = _claim_full(variant, machine)
-        out[f"{prefix}_{i}_E_regen_kj"] = 1e-3 * float(results(variant, machine)["regen"].metrics["energy_to_battery_j"])
+        out[f"{prefix}_{i}_E_regen_kj"] = 1e-3 * float(
+            results(variant, machine)["regen"].metrics["energy_to_battery_j"]
+        )
     out[f"{prefix}_n_claims"] = len(claims_of())
     return out

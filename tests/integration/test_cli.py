@@ -666,7 +666,9 @@ def test_variant_applies_its_overrides_and_set_goes_on_top(capsys):
     assert doc["variant"] == "realisable"
     assert doc["inputs"] == resolve("regen", overrides("realisable", "regen"))
     assert doc["inputs"]["foc.voltage_limit"] == "on" and doc["overrides"] == {"foc.voltage_limit": "on"}
-    assert cli.main(["run", "regen", "--variant", "realisable", "--set", "foc.voltage_limit=off", "--json"]) == 0
+    assert (
+        cli.main(["run", "regen", "--variant", "realisable", "--set", "foc.voltage_limit=off", "--json"]) == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["variant"] == "realisable" and doc["inputs"] == resolve("regen")
 

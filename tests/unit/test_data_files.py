@@ -353,5 +353,7 @@ def test_krause_50hp_is_a_different_machine_of_the_same_rating():
 
 
 def test_unknown_main_machine_refused():
-    with pytest.raises(ParameterError, match="machine_main.parameters = 'x' is not one of table_ii, krause_50hp"):
+    with pytest.raises(
+        ParameterError, match="machine_main.parameters = 'x' is not one of table_ii, krause_50hp"
+    ):
         machine.main_machine("x")

@@ -291,3 +291,38 @@ def test_undrawn_rows_and_dominant_frequency():
     assert plotting.dominant_frequency(t, 3.0 * t**2 + np.sin(2 * np.pi * 60.0 * t)) == pytest.approx(
         60.0, abs=2.1
     )
+
+
+def test_power_slip_figure_draws_eq_2_19_and_the_exact_circuit():
+    from hbrake.machine import power_approx_circuit
+
+    p3, p50 = thesis_table_iii(), thesis_table_ii()
+    fig = plotting.plot_power_slip(sm.SLIP_GRID, {"main": p50, "aux": p3})
+    assert [ax.get_title() for ax in fig.axes] == [p50.name, p3.name]
+    for ax, p in zip(fig.axes, (p50, p3), strict=True):
+        exact, eq219 = ax.lines[0], ax.lines[1]
+        assert [exact.get_label(), eq219.get_label()] == ["exact circuit", "eq. 2.19 (no $X_m$)"]
+        s, P = eq219.get_xdata(), eq219.get_ydata()
+        V1 = p.V_ll_rms / 3**0.5
+        assert P[10] == pytest.approx(1e-3 * power_approx_circuit(p, V1, s[10]), rel=1e-12)
+        # the modes of §2.3.1: motoring > 0, generating and braking < 0
+        E = exact.get_ydata()
+        assert (E[(s > 0.05) & (s < 0.95)] > 0).all() and (E[s < -0.05] < 0).all() and (E[s > 1.05] < 0).all()
+    assert plotting.figure_problems(fig) == []
+
+
+def test_traction_characteristic_figure():
+    from hbrake.vehicle import thesis_table_i, tractive_effort_max
+
+    veh = thesis_table_i()
+    fig = plotting.plot_traction_characteristic(veh, 3 * veh.omega_b_mech)
+    a1, a2 = fig.axes[:2]
+    F = a1.lines[0].get_ydata()
+    assert F[0] == pytest.approx(1e-3 * tractive_effort_max(veh, 0.0))
+    assert F.max() == pytest.approx(F[0]) and F[-1] < F[0]  # constant torque, then falling
+    T = a2.lines[0].get_ydata()
+    w = a2.lines[0].get_xdata()
+    assert T.max() == pytest.approx(veh.T_m) and T[-1] == pytest.approx(veh.P_m / w[-1])
+    labels = [line.get_label() for line in a2.lines]
+    assert "thesis Table I: 400 N·m" in labels and "thesis Table I: 50 kW" in labels
+    assert plotting.figure_problems(fig) == []
