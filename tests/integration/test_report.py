@@ -241,3 +241,47 @@ def test_attributions(runs, cmp, extra, att, fa_pair):
 def test_attribution_values_are_plain_floats(att):
     assert all(type(v) is float for v in att.values())
     assert att["in_vr"] == 0.816 and att["in_soft"] == 40.0 and att["in_w120"] == 120.0
+
+
+# --- the realisable reference and Krause's machine (issue 22, points 7 and 8) -----------------
+
+
+def test_results_of_a_variant_are_cached_and_apply_its_overrides():
+    from hbrake.variants import overrides
+
+    a = report.results("realisable")
+    assert report.results("realisable") is a
+    assert a["plug"].parameters == report.results("thesis")["plug"].parameters  # no inverter in plug
+    for s in ("regen", "hybrid"):
+        assert a[s].parameters["foc.voltage_limit"] == overrides("realisable", s)["foc.voltage_limit"] == "on"
+    k = report.results("thesis", "krause_50hp")
+    assert k["regen"].parameters["machine_main.parameters"] == "krause_50hp"
+    with pytest.raises(ValueError, match="machine = 'x'"):
+        report.results("thesis", "x")
+
+
+def test_demand_values_are_what_the_runs_show():
+    from hbrake.control import voltage_limit
+    from hbrake.study_braking import voltage_demand
+
+    d = report.demand_values()
+    assert d["dm_vdq_max"] / d["dm_vlim_at_max"] == pytest.approx(d["dm_ratio_max"], rel=1e-9)
+    assert d["dm_ratio_max"] > 1.0 and d["dm_T_ratio"] > 1.0 and d["dm_iqs_ratio"] > 1.0  # the thesis model
+    r = report.results("thesis")["regen"]
+    f = r.frame[r.frame.time_s == d["dm_t_vdq_max"]]
+    assert float(voltage_limit(f.v_batt_V.to_numpy())[0]) == pytest.approx(d["dm_vlim_at_max"])
+    on = voltage_demand(report.results("realisable")["regen"])
+    assert on.ratio.max() <= 1.0 + 1e-6  # the realisable drive stays within the limit
+
+
+def test_side_by_side_counts_add_up_and_match_compare():
+    cols = report.REALISABLE_COLUMNS
+    table = report.side_by_side(cols)
+    values = report.comparison_values(cols, "rz")
+    for i, (label, (variant, machine)) in enumerate(cols.items()):
+        c = report.compared(variant, machine)
+        sub = c[c.kind == "substantive"]
+        assert values[f"rz_{i}_reproduced"] == int((sub.verdict == "reproduced").sum())
+        n = sum(values[f"rz_{i}_{v.replace(' ', '_')}"] for v in VERDICTS)
+        assert n == len(sub) == int((table.kind == "substantive").sum())
+        assert values[f"rz_{i}_claims_full"] <= values["rz_n_claims"]
