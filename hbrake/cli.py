@@ -450,13 +450,23 @@ PARAMS_COLUMNS = ("input", "value", "unit", "kind", "allowed")
 """The aligned columns of ``hbrake params`` (text); source, reason and sweep follow below each row."""
 
 
-def params_text(scenario: str) -> str:
+def _variant_values(scenario: str, variant: str) -> dict[str, Any]:
+    """Each input's value in ``variant`` (its default, or the variant's override)."""
+    from hbrake.variants import overrides
+
+    return {name: e.value for name, e in entries(scenario).items()} | overrides(variant, scenario)
+
+
+def params_text(scenario: str, variant: str = "thesis") -> str:
     """The text of ``hbrake params SCENARIO``: a header, then per input one row of
     :data:`PARAMS_COLUMNS`, each column as wide as its longest cell and two spaces apart (the
-    value right-aligned), and below it the input's ``source:``, ``reason:`` and ``sweep:``, one
-    line each."""
+    value right-aligned; with ``--variant``, the variant's value), and below it the input's
+    ``source:``, ``reason:`` and ``sweep:``, one line each."""
     ent = entries(scenario)
-    rows = [PARAMS_COLUMNS] + [(name, str(e.value), e.unit, e.kind, e.allowed) for name, e in ent.items()]
+    values = _variant_values(scenario, variant)
+    rows = [PARAMS_COLUMNS] + [
+        (name, str(values[name]), e.unit, e.kind, e.allowed) for name, e in ent.items()
+    ]
     widths = [max(len(r[j]) for r in rows) for j in range(len(PARAMS_COLUMNS))]
 
     def row(cells) -> str:
@@ -474,17 +484,19 @@ def params_text(scenario: str) -> str:
     return "\n".join(lines)
 
 
-def params_document(scenario: str) -> dict:
+def params_document(scenario: str, variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake params SCENARIO --json``.
 
-    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario`` and ``inputs``:
-    per input (``SECTION.KEY``, in the text's order) its ``value``, ``unit``, ``kind``
+    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``variant`` (the
+    name of :data:`hbrake.variants.VARIANTS`) and ``inputs``: per input (``SECTION.KEY``, in
+    the text's order) its ``value`` (the variant's), ``unit``, ``kind``
     (``thesis`` or ``assumption``), ``allowed`` and ``plausible`` (``{"low", "high"}`` of a
     number, ``{"choices"}`` of a choice; ``plausible`` also its ``reason``, ``null`` where the
     register states none and the plausible range is the allowed one), ``source``, ``reason``
     and ``sweep`` (:func:`sweep_treatment`).
     """
     inputs = {}
+    values = _variant_values(scenario, variant)
     for name, e in entries(scenario).items():
         if e.choices:
             allowed: dict[str, Any] = {"choices": list(e.choices)}
@@ -493,7 +505,7 @@ def params_document(scenario: str) -> dict:
             lo, hi = e.plausible_range
             allowed, plausible = {"low": e.low, "high": e.high}, {"low": lo, "high": hi}
         inputs[name] = {
-            "value": e.value,
+            "value": values[name],
             "unit": e.unit,
             "kind": e.kind,
             "allowed": allowed,
@@ -502,11 +514,12 @@ def params_document(scenario: str) -> dict:
             "reason": e.reason,
             "sweep": sweep_treatment(e),
         }
-    return {**version_fields(), "scenario": scenario, "inputs": inputs}
+    return {**version_fields(), "scenario": scenario, "variant": variant, "inputs": inputs}
 
 
 def _cmd_params(args) -> int:
-    _print(_dumps(params_document(args.scenario)) if args.json else params_text(args.scenario))
+    doc = params_document(args.scenario, args.variant) if args.json else None
+    _print(_dumps(doc) if doc is not None else params_text(args.scenario, args.variant))
     return EXIT_OK
 
 
@@ -874,6 +887,7 @@ def parser() -> argparse.ArgumentParser:
         formatter_class=raw,
     )
     _scenario_arg(q)
+    _variant_arg(q)
     q.add_argument(
         "--json",
         action="store_true",

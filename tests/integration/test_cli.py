@@ -382,7 +382,11 @@ def test_params_json_every_input(capsys):
 
     assert cli.main(["params", "hybrid", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert list(doc) == ["version", "hbrake", "scenario", "inputs"] and doc["version"] == cli.version()
+    assert (
+        list(doc) == ["version", "hbrake", "scenario", "variant", "inputs"]
+        and doc["version"] == cli.version()
+    )
+    assert doc["variant"] == "thesis"
     ent = entries("hybrid")
     assert list(doc["inputs"]) == list(ent)
     keys = ["value", "unit", "kind", "allowed", "plausible", "source", "reason", "sweep"]
@@ -676,3 +680,12 @@ def test_variant_applies_its_overrides_and_set_goes_on_top(capsys):
 def test_variant_named_in_the_text_header(capsys):
     assert cli.main(["run", "plug", "--variant", "realisable"]) == 0
     assert capsys.readouterr().out.startswith("# plug (variant realisable): engine scipy")
+
+
+def test_params_shows_the_variants_values(capsys):
+    assert cli.main(["params", "regen", "--variant", "realisable", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["variant"] == "realisable" and doc["inputs"]["foc.voltage_limit"]["value"] == "on"
+    assert cli.main(["params", "regen", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["inputs"]["foc.voltage_limit"]["value"] == "off"
+    assert cli.main(["params", "regen", "--variant", "nope"]) == 2

@@ -278,7 +278,7 @@ def test_side_by_side_counts_add_up_and_match_compare():
     cols = report.REALISABLE_COLUMNS
     table = report.side_by_side(cols)
     values = report.comparison_values(cols, "rz")
-    for i, (label, (variant, machine)) in enumerate(cols.items()):
+    for i, (_label, (variant, machine)) in enumerate(cols.items()):
         c = report.compared(variant, machine)
         sub = c[c.kind == "substantive"]
         assert values[f"rz_{i}_reproduced"] == int((sub.verdict == "reproduced").sum())
