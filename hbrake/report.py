@@ -6,6 +6,13 @@ and :func:`hbrake.thesis.claims` give the verdicts. This module runs the scenari
 tables, runs the extra one-input changes the explanations rest on (:data:`EXTRA`) and holds the
 cause of every difference (:func:`causes`). The ``*_values`` functions return the numbers the
 page's prose quotes, keyed by their glue names.
+
+Issue 22, points 7 and 8: :func:`results` runs the three scenarios of a named variant
+(:mod:`hbrake.variants`: the thesis model or the realisable drive) with Table II or Krause's
+50-hp machine (``machine_main.parameters``), cached per process; :func:`side_by_side` and
+:func:`comparison_values` put their verdicts beside each other, :func:`claims_of` gives their
+claims, :func:`demand_values` what the thesis model asks of the drive (``|v_dq|`` against
+the inverter's linear limit ``V_batt/sqrt(3)``, the braking torque against ``T_b``).
 """
 
 from __future__ import annotations
