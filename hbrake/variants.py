@@ -9,10 +9,12 @@ tests' invariant suite (``tests/conftest.py``) read it from here.
 ``realisable``
     ``foc.voltage_limit = on``: the main motor's inverter gives at most |v_dq| = V_batt/√3 (the
     linear range of space-vector PWM), with field weakening above the base speed (register
-    ``[foc.voltage_limit]``; derived in ch. 3). The thesis model asks 1.56 times that limit while
-    accelerating and brakes at 2 T_b, which no real drive can do; the realisable drive is the
-    reference a reader can build. Every other input stays at the thesis model's default. The
-    plug scenario has no inverter-fed machine, so its realisable run is the thesis model's.
+    ``[foc.voltage_limit]``; derived in ch. 3). The thesis model asks more than that limit while
+    accelerating and brakes the main motor above its base torque T_b
+    (:func:`hbrake.report.demand_values` says by how much), which no real inverter allows; the
+    realisable drive is the reference a reader can build. Every other input stays at the
+    thesis model's default. The plug scenario has no inverter-fed machine, so its realisable
+    run is the thesis model's.
 """
 
 from __future__ import annotations
