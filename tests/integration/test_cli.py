@@ -689,3 +689,11 @@ def test_params_shows_the_variants_values(capsys):
     assert cli.main(["params", "regen", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["inputs"]["foc.voltage_limit"]["value"] == "off"
     assert cli.main(["params", "regen", "--variant", "nope"]) == 2
+
+
+def test_sweep_starts_from_the_variant(tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    args = ["sweep", "regen", "--design", "lhs", "--n", "2", "--seed", "1", "--vary", "foc.decel_cmd"]
+    assert cli.main([*args, "--variant", "realisable", "--out", str(out), "--workers", "0"]) == 0
+    manifest = json.loads((tmp_path / "s.manifest.json").read_text())
+    assert manifest["fixed"] == {"foc.voltage_limit": "on"}
