@@ -268,9 +268,12 @@ def _shown(p) -> Any:
     return lambda x: "null" if _finite(x) is None else text(x, p)
 
 
-def _overrides(scenario: str, pairs: list[str]) -> dict:
-    """``{SECTION.KEY: text}``; every pair is checked, also one that a later pair overrides."""
-    out = {}
+def _overrides(scenario: str, pairs: list[str], variant: str = "thesis") -> dict:
+    """``{SECTION.KEY: text}``: the overrides of ``variant`` (:data:`hbrake.variants.VARIANTS`),
+    then the ``--set`` pairs on top; every pair is checked, also one that a later pair overrides."""
+    from hbrake.variants import overrides as variant_overrides
+
+    out = dict(variant_overrides(variant, scenario))
     for pair in pairs:
         key, sep, value = pair.partition("=")
         key, value = key.strip(), value.strip()
@@ -378,15 +381,16 @@ def _no_csv_with_json(args) -> None:
         )
 
 
-def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> dict:
+def run_document(res, overrides: dict | None = None, engine: str = "scipy", variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake run --json``.
 
     Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``engine``,
-    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``inputs``
-    (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides`` (the
-    ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and ``units`` (per metric, from
-    :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and ``sign``, the sign
-    convention or ``""``).
+    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``variant`` (the
+    name of :data:`hbrake.variants.VARIANTS` the run starts from, ``thesis`` by default),
+    ``inputs`` (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides``
+    (the variant's and the ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and
+    ``units`` (per metric, from :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and
+    ``sign``, the sign convention or ``""``).
     """
     from hbrake.metrics import BY_NAME
 
@@ -399,6 +403,7 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy") -> d
         **version_fields(),
         "scenario": res.scenario,
         **_settings(res, engine),
+        "variant": variant,
         "inputs": dict(res.parameters),
         "input_units": {k: ent[k].unit for k in res.parameters if k in ent},
         "overrides": {k: res.parameters[k] for k in overrides or {}},
@@ -418,7 +423,7 @@ def _settings(res, engine: str) -> dict:
 
 def _cmd_run(args) -> int:
     _no_csv_with_json(args)
-    overrides = _overrides(args.scenario, args.set)
+    overrides = _overrides(args.scenario, args.set, args.variant)
     target = _Output.open("--csv", args.csv) if args.csv is not None else None
     try:
         res = run(args.scenario, overrides, engine=args.engine)
@@ -428,11 +433,14 @@ def _cmd_run(args) -> int:
         if target is not None:
             target.discard()
     if args.json:
-        _print(_dumps(run_document(res, overrides, args.engine)))
+        _print(_dumps(run_document(res, overrides, args.engine, args.variant)))
     elif args.csv != "-":
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
-        _print("# {}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, **settings))
+        named = "" if args.variant == "thesis" else f" (variant {args.variant})"
+        _print(
+            "# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings)
+        )
         rtol = settings["rtol"]
         _print("\n".join(f"{k:{width}s} {metric_text(k, v, rtol)}" for k, v in res.metrics.items()))
     return EXIT_OK
@@ -442,13 +450,23 @@ PARAMS_COLUMNS = ("input", "value", "unit", "kind", "allowed")
 """The aligned columns of ``hbrake params`` (text); source, reason and sweep follow below each row."""
 
 
-def params_text(scenario: str) -> str:
+def _variant_values(scenario: str, variant: str) -> dict[str, Any]:
+    """Each input's value in ``variant`` (its default, or the variant's override)."""
+    from hbrake.variants import overrides
+
+    return {name: e.value for name, e in entries(scenario).items()} | overrides(variant, scenario)
+
+
+def params_text(scenario: str, variant: str = "thesis") -> str:
     """The text of ``hbrake params SCENARIO``: a header, then per input one row of
     :data:`PARAMS_COLUMNS`, each column as wide as its longest cell and two spaces apart (the
-    value right-aligned), and below it the input's ``source:``, ``reason:`` and ``sweep:``, one
-    line each."""
+    value right-aligned; with ``--variant``, the variant's value), and below it the input's
+    ``source:``, ``reason:`` and ``sweep:``, one line each."""
     ent = entries(scenario)
-    rows = [PARAMS_COLUMNS] + [(name, str(e.value), e.unit, e.kind, e.allowed) for name, e in ent.items()]
+    values = _variant_values(scenario, variant)
+    rows = [PARAMS_COLUMNS] + [
+        (name, str(values[name]), e.unit, e.kind, e.allowed) for name, e in ent.items()
+    ]
     widths = [max(len(r[j]) for r in rows) for j in range(len(PARAMS_COLUMNS))]
 
     def row(cells) -> str:
@@ -466,17 +484,19 @@ def params_text(scenario: str) -> str:
     return "\n".join(lines)
 
 
-def params_document(scenario: str) -> dict:
+def params_document(scenario: str, variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake params SCENARIO --json``.
 
-    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario`` and ``inputs``:
-    per input (``SECTION.KEY``, in the text's order) its ``value``, ``unit``, ``kind``
+    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``variant`` (the
+    name of :data:`hbrake.variants.VARIANTS`) and ``inputs``: per input (``SECTION.KEY``, in
+    the text's order) its ``value`` (the variant's), ``unit``, ``kind``
     (``thesis`` or ``assumption``), ``allowed`` and ``plausible`` (``{"low", "high"}`` of a
     number, ``{"choices"}`` of a choice; ``plausible`` also its ``reason``, ``null`` where the
     register states none and the plausible range is the allowed one), ``source``, ``reason``
     and ``sweep`` (:func:`sweep_treatment`).
     """
     inputs = {}
+    values = _variant_values(scenario, variant)
     for name, e in entries(scenario).items():
         if e.choices:
             allowed: dict[str, Any] = {"choices": list(e.choices)}
@@ -485,7 +505,7 @@ def params_document(scenario: str) -> dict:
             lo, hi = e.plausible_range
             allowed, plausible = {"low": e.low, "high": e.high}, {"low": lo, "high": hi}
         inputs[name] = {
-            "value": e.value,
+            "value": values[name],
             "unit": e.unit,
             "kind": e.kind,
             "allowed": allowed,
@@ -494,11 +514,12 @@ def params_document(scenario: str) -> dict:
             "reason": e.reason,
             "sweep": sweep_treatment(e),
         }
-    return {**version_fields(), "scenario": scenario, "inputs": inputs}
+    return {**version_fields(), "scenario": scenario, "variant": variant, "inputs": inputs}
 
 
 def _cmd_params(args) -> int:
-    _print(_dumps(params_document(args.scenario)) if args.json else params_text(args.scenario))
+    doc = params_document(args.scenario, args.variant) if args.json else None
+    _print(_dumps(doc) if doc is not None else params_text(args.scenario, args.variant))
     return EXIT_OK
 
 
@@ -667,7 +688,7 @@ def _envelope_text(summary, key: str) -> str:
 def _cmd_sweep(args) -> int:
     from hbrake import sweep
 
-    sets = _overrides(args.scenario, args.set)
+    sets = _overrides(args.scenario, args.set, args.variant)
     try:
         frame = sweep.run(
             args.scenario,
@@ -774,6 +795,7 @@ def _epilog() -> str:
         "  hbrake run plug                      # the metrics, one per line",
         "  hbrake run regen --json              # version, inputs, metrics and units as JSON",
         "  hbrake run hybrid --set hybrid.aux_supply=pack --csv hybrid.csv",
+        "  hbrake run regen --variant realisable  # the inverter's voltage limit on (field weakening)",
         "  hbrake params regen                  # every input --set can change, and why",
         "  hbrake params regen --json           # the same as JSON (value, unit, ranges, sweep)",
         "  hbrake compare --csv compare.csv     # every thesis value vs ours",
@@ -804,6 +826,18 @@ def _set_arg(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _variant_arg(p: argparse.ArgumentParser) -> None:
+    from hbrake.variants import REASONS
+
+    p.add_argument(
+        "--variant",
+        default="thesis",
+        metavar="NAME",
+        help="start from a named variant; --set applies on top: "
+        + "; ".join(f"{k} ({v})" for k, v in REASONS.items()),
+    )
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
     from hbrake.simulate import ENGINES
@@ -827,6 +861,7 @@ def parser() -> argparse.ArgumentParser:
     )
     _scenario_arg(r)
     _set_arg(r)
+    _variant_arg(r)
     r.add_argument(
         "--csv", metavar="PATH", help="write the time series as CSV ('-' = stdout, not with --json)"
     )
@@ -852,6 +887,7 @@ def parser() -> argparse.ArgumentParser:
         formatter_class=raw,
     )
     _scenario_arg(q)
+    _variant_arg(q)
     q.add_argument(
         "--json",
         action="store_true",
@@ -963,6 +999,7 @@ def _sweep_parser(sub, scen: str) -> None:
         "plausible range/choices (plausible_low/high, plausible in the register)",
     )
     _set_arg(w)
+    _variant_arg(w)
     w.add_argument("--out", required=True, metavar="FILE", help="the table: FILE.parquet or FILE.csv")
     where = w.add_mutually_exclusive_group()
     where.add_argument(
