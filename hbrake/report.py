@@ -910,13 +910,15 @@ KRAUSE_COLUMNS = {
 
 
 def _claim_full(variant: str, machine: str) -> int:
-    return int((claims_of(variant, machine).status == "full").sum())
+    """How many substantive claims are full for a variant (set-up claims are not counted)."""
+    c = claims_of(variant, machine)
+    return int(((c.kind == "substantive") & (c.status == "full")).sum())
 
 
 def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> dict[str, int | float]:
     """Glue values of a side-by-side comparison: per column ``<prefix>_<i>_<verdict>`` (counts
     of the substantive rows, :data:`hbrake.thesis.VERDICTS` with ``_`` for spaces),
-    ``<prefix>_<i>_compared``, ``<prefix>_<i>_claims_full`` (claims full, of
+    ``<prefix>_<i>_compared``, ``<prefix>_<i>_claims_full`` (substantive claims full, of
     ``<prefix>_n_claims``), and ``<prefix>_<i>_E_regen_kj`` (the regen stop's energy to the
     battery, kJ); ``i`` is the column's position (0, 1, ...)."""
     table = side_by_side(columns)
@@ -930,5 +932,5 @@ def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> di
         out[f"{prefix}_{i}_E_regen_kj"] = 1e-3 * float(
             results(variant, machine)["regen"].metrics["energy_to_battery_j"]
         )
-    out[f"{prefix}_n_claims"] = len(claims_of())
+    out[f"{prefix}_n_claims"] = int((claims_of().kind == "substantive").sum())
     return out

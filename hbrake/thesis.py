@@ -51,6 +51,7 @@ around a level that hardly moves says nothing about the movement.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Callable
@@ -717,8 +718,9 @@ def evidence_values(results: dict) -> dict[str, float]:
     (the three scenarios and any :data:`COMPANIONS`), and what the claims derive from frames:
     ``regen:neg_slip_share`` and ``regen:neg_slip_left_out`` (:func:`negative_slip`),
     ``RUN:ripple_aux_nm`` for the plug runs (:func:`after_first_swing` of the plugged torque),
-    ``RUN:friction_share`` (the reserve brake's share of the kinetic energy) and
-    ``hybrid:decel_cmd`` (the hybrid's deceleration command, an input)."""
+    ``RUN:friction_share`` (the reserve brake's share of the kinetic energy),
+    ``hybrid:decel_cmd`` (the hybrid's deceleration command, an input) and ``hybrid:aux_own_pack``
+    (1 when the auxiliary machine has its own pack, ``hybrid.aux_supply = pack``)."""
     out: dict[str, float] = {}
     for run, res in results.items():
         out.update({f"{run}:{m}": float(v) for m, v in res.metrics.items()})
@@ -730,6 +732,7 @@ def evidence_values(results: dict) -> dict[str, float]:
         out["regen:neg_slip_share"], out["regen:neg_slip_left_out"] = negative_slip(results["regen"])
     if "hybrid" in results:
         out["hybrid:decel_cmd"] = float(results["hybrid"].parameters["foc.decel_cmd"])
+        out["hybrid:aux_own_pack"] = float(results["hybrid"].parameters["hybrid.aux_supply"] == "pack")
     return out
 
 
@@ -792,6 +795,14 @@ def _charges(e: dict, run: str) -> bool:
 def _slip_grade(e: dict, parts: list) -> str:
     neg = e["regen:neg_slip_share"]
     return "full" if neg == 1.0 else ("partial" if neg > 0.5 else "not reproduced")
+
+
+@functools.cache
+def _limits():
+    """The 460 V pack's current limits (:func:`hbrake.battery.current_limits`)."""
+    from hbrake.battery import current_limits
+
+    return current_limits("main")
 
 
 def _kj(e: dict, key: str) -> str:
@@ -1002,6 +1013,29 @@ CLAIMS: tuple[Claim, ...] = (
         ),
         ("hybrid:braking_duration_s", "regen_reserve:braking_duration_s"),
         friction="regen_reserve",
+    ),
+    Claim(
+        "currents_in_limits",
+        "Hybrid braking keeps the battery currents in limits",
+        "§5.1",
+        "In the proposed method of hybrid electric braking, desired braking is obtained keeping the "
+        "battery currents in limits.",
+        "the hybrid's peak charge and discharge currents of the 460 V pack against its current limits "
+        "(hbrake.battery.current_limits: the register's cell C-rates times the pack's capacity); "
+        f"parts: 'charge' and 'discharge' within their limits; {PARTS_RULE}",
+        lambda e: [
+            ("charge", -e["hybrid:i_batt_peak_charge_a"] <= _limits().charge),
+            ("discharge", e["hybrid:i_batt_peak_discharge_a"] <= _limits().discharge),
+        ],
+        lambda e: (
+            f"peak charge {N(e['hybrid:i_batt_peak_charge_a']):.1f} A against a limit of "
+            f"{N(_limits().charge):.0f} A, peak discharge {N(e['hybrid:i_batt_peak_discharge_a']):.1f} A "
+            f"against {N(_limits().discharge):.0f} A"
+        ),
+        ("hybrid:i_batt_peak_charge_a", "hybrid:i_batt_peak_discharge_a"),
+        condition="both machines feed the 460 V pack (hybrid.aux_supply = stepdown); with their own "
+        "pack the auxiliary machine's current is not the pack's",
+        evidence=lambda e: e.get("hybrid:aux_own_pack", 0.0) == 0.0,
     ),
 )
 """The claims, in the order of the tables."""
