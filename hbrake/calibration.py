@@ -925,7 +925,7 @@ def main(argv: list[str] | None = None) -> int:
     summary, points = calibrate(a.sweeps or a.out, a.workers, engine=a.engine, budget=budget)
     from hbrake.cli import version_fields
 
-    summary = {**version_fields(), "git": sweep._git_commit(), "finished": sweep._now(), **summary}
+    summary = {**version_fields(), "git": sweep._git_commit(a.out), "finished": sweep._now(), **summary}
     summary["wall_s"] = time.perf_counter() - t0
     for f in summary["factors"]:
         f.pop("periodic", None)

@@ -810,7 +810,7 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
     sweep.write_table(frame, path)
     doc = {
         **version_fields(),
-        "git": sweep._git_commit(),
+        "git": sweep._git_commit(folder),
         "status": "complete",
         "samples": len(frame),
         "failed": int((frame["status"] != "ok").sum()),

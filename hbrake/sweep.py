@@ -241,17 +241,34 @@ def _spec(scenario, design, n, seed, fs, fixed, engine, rtol, chunk, space="regi
     }
 
 
-def _git_commit() -> dict:
-    root = Path(__file__).resolve().parent.parent
+def _git_commit(outputs: Path | None = None, root: Path | None = None) -> dict:
+    """The commit of the package's checkout and whether its tracked files differ from it
+    (``dirty``), changes under ``outputs`` (the folder a sweep writes, whose files are what is
+    being made) left out; ``None`` outside a git checkout.
+
+    Parameters
+    ----------
+    outputs : pathlib.Path, optional
+        The folder the caller writes.
+    root : pathlib.Path, optional
+        The checkout (default: the package's).
+
+    Returns
+    -------
+    dict
+        ``commit`` (str or None), ``dirty`` (bool or None).
+    """
+    root = root or Path(__file__).resolve().parent.parent
     info: dict[str, Any] = {"commit": None, "dirty": None}
     with contextlib.suppress(OSError, subprocess.SubprocessError):
         run = subprocess.run
         head = run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
         if head.returncode == 0:
             info["commit"] = head.stdout.strip()
-            st = run(
-                ["git", "-C", str(root), "status", "--porcelain"], capture_output=True, text=True, timeout=10
-            )
+            cmd = ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", "."]
+            if outputs is not None:
+                cmd.append(f":(exclude){Path(outputs).resolve()}")
+            st = run(cmd, capture_output=True, text=True, timeout=10)
             info["dirty"] = bool(st.stdout.strip()) if st.returncode == 0 else None
     return info
 
@@ -716,9 +733,17 @@ def _assemble(chunks: dict, table, fs, chunk: int, spec: dict) -> pd.DataFrame:
 
 
 def manifest(
-    frame: pd.DataFrame, spec: dict, status: str, started: str, engine_text: str, total: int, fmt: str
+    frame: pd.DataFrame,
+    spec: dict,
+    status: str,
+    started: str,
+    engine_text: str,
+    total: int,
+    fmt: str,
+    outputs: Path | None = None,
 ) -> dict:
-    """The manifest of a sweep written to a file."""
+    """The manifest of a sweep written to a file (in the folder ``outputs``, whose changes do not
+    make the checkout dirty)."""
     import importlib.metadata
 
     from hbrake.cli import version_fields
@@ -729,7 +754,7 @@ def manifest(
             versions[dist] = importlib.metadata.version(dist)
     return {
         **version_fields(),
-        "git": _git_commit(),
+        "git": _git_commit(outputs),
         "status": status,
         "samples": total,
         "done": len(frame),
@@ -748,7 +773,7 @@ def manifest(
 
 def _finish(frame, out: Path, spec, status, started, engine_text, total) -> None:
     write_table(frame, out)
-    doc = manifest(frame, spec, status, started, engine_text, total, out.suffix.lstrip("."))
+    doc = manifest(frame, spec, status, started, engine_text, total, out.suffix.lstrip("."), out.parent)
     _write_json(manifest_path(out), doc)
 
 
