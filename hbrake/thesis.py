@@ -685,7 +685,7 @@ RUNS = ("plug", "regen", "hybrid")
 def _low_decel() -> float:
     from hbrake import assumptions
 
-    return assumptions.register()["foc.decel_cmd"].plausible_range()[0]
+    return assumptions.register()["foc.decel_cmd"].plausible_range[0]
 
 
 def _thesis_R_ext() -> float:
