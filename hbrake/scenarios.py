@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hbrake import assumptions, metrics
+from hbrake import assumptions, metrics, tree
 from hbrake._validate import ParameterError, number
 from hbrake.battery import BatteryDomainError, BatteryModel, thesis_pack_aux, thesis_pack_main
 from hbrake.components import (
@@ -408,27 +408,98 @@ SIGNALS = {
 metrics locate on the solution (:class:`Peaks`), not on the output grid."""
 
 
+def _together(drives: list[Drive], sizes: list[int], flat: dict[int, tuple] | None = None) -> Drive | None:
+    """One drive whose numbers are arrays over the times of several drives of one structure
+    (``sizes`` times each, in order; a number the drives share stays a number), or ``None``
+    where their structures differ.
+
+    NumPy then evaluates every drive's times in one pass of the equations, with the same
+    values as drive by drive (the operations are elementwise).
+
+    Parameters
+    ----------
+    drives : list of hbrake.drive.Drive
+        The drives.
+    sizes : list of int
+        How many times each is evaluated at.
+    flat : dict, optional
+        :func:`hbrake.tree.flatten` of drives already flattened, by ``id`` (filled here; the
+        caller keeps the drives alive while it holds it).
+
+    Returns
+    -------
+    hbrake.drive.Drive or None
+        The drive over all the times.
+    """
+    if all(d is drives[0] for d in drives):
+        return drives[0]
+    flat = {} if flat is None else flat
+    for d in drives:
+        if id(d) not in flat:
+            flat[id(d)] = tree.flatten(d)
+    parts = [flat[id(d)] for d in drives]
+    structure = parts[0][1]
+    if any(f[1] != structure for f in parts[1:]):
+        return None
+    leaves = np.array([f[0] for f in parts], float)  # drives × leaves
+    counts = np.asarray(sizes)
+    varies = (leaves != leaves[0]).any(axis=0)
+    numbers = [np.repeat(leaves[:, j], counts) if varies[j] else leaves[0, j] for j in range(leaves.shape[1])]
+    return tree.unflatten(structure, numbers)
+
+
+def _evaluate(
+    pieces: list[tuple[Segment, np.ndarray]], flat: dict[int, tuple] | None = None
+) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
+    """The states at the times of each ``(segment, times)`` piece (from its dense output) and
+    the drive's outputs at all of them, concatenated in order (one evaluation of the drive
+    where the segments' drives share a structure, else one per piece).
+
+    Parameters
+    ----------
+    pieces : list of tuple
+        ``(segment, times within it)``.
+    flat : dict, optional
+        The drives already flattened (:func:`_together`).
+
+    Returns
+    -------
+    tuple
+        The states of each piece (states × its times) and the outputs (each an array over
+        all the times).
+    """
+    ys = [seg.dense(t) for seg, t in pieces]
+    sizes = [t.size for _, t in pieces]
+    drive = _together([seg.drive for seg, _ in pieces], sizes, flat)
+    if drive is None:
+        outs = [seg.drive.evaluate(t, Y)[1] for (seg, t), Y in zip(pieces, ys, strict=True)]
+    else:
+        t_all = np.concatenate([t for _, t in pieces])
+        outs = [drive.evaluate(t_all, np.concatenate(ys, axis=1))[1]]
+        sizes = [t_all.size]
+    out = {
+        k: np.concatenate([np.broadcast_to(o[k], (n,)) for o, n in zip(outs, sizes, strict=True)])
+        for k in outs[0]
+    }
+    return ys, out
+
+
 def _sample(segs: list[Segment], dts: tuple[float, float], t_brake: float):
     """States and outputs on a uniform grid plus each segment's end points."""
-    ts, ys, outs, on, which = [], [], [], [], []
+    pieces, on, which = [], [], []
     n_before = 0
     for n_seg, seg in enumerate(segs):
         t0, t1 = seg.t[0], seg.t[-1]
         dt = dts[0] if t1 <= t_brake else dts[1]
         grid = np.arange(math.ceil(t0 / dt) * dt, t1, dt)
         t = np.union1d(grid[(grid > t0) & (grid < t1)], [t0, t1])
-        Y = seg.dense(t)
-        _, out = seg.drive.evaluate(t, Y)
-        ts.append(t)
-        ys.append(Y)
-        outs.append(out)
+        pieces.append((seg, t))
         on.append(np.full(t.size, seg.drive.aux is not None and seg.drive.aux.on > 0.0))
         which.append(np.full(t.size, n_seg))
         n_before += 0 if seg.phase.braking else t.size
-    keys = outs[0].keys()
-    sig = {k: np.concatenate([np.broadcast_to(o[k], ts[n].shape) for n, o in enumerate(outs)]) for k in keys}
+    ys, sig = _evaluate(pieces)
     return (
-        np.concatenate(ts),
+        np.concatenate([t for _, t in pieces]),
         np.concatenate(ys, axis=1),
         sig,
         np.concatenate(on),
@@ -497,6 +568,26 @@ def _columns(drive: Drive, t, Y, sig, aux_on, t_stop, t_after) -> dict[str, np.n
     return cols
 
 
+def _frame(columns: dict[str, np.ndarray]) -> pd.DataFrame:
+    """The columns (float arrays of one length) as a frame, stored as one block (one copy,
+    not one per column).
+
+    Parameters
+    ----------
+    columns : dict
+        Column name to array.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The frame, its index the row positions.
+    """
+    import pandas as pd
+
+    block = np.vstack([np.asarray(v, float) for v in columns.values()])
+    return pd.DataFrame(block.T, columns=list(columns), copy=False)
+
+
 def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> dict[str, np.ndarray]:
     """After the supply cut: standstill, no current (every column 0 unless set); the
     batteries' i* relaxes (the ``columns`` of the time series)."""
@@ -548,18 +639,6 @@ REFINE_GAIN = 1e-9
 next level's gain is ~64² times smaller still."""
 
 
-def _signal(seg: Segment, column: str, t: np.ndarray) -> np.ndarray:
-    """The :data:`SIGNALS` column ``column`` at the times ``t`` of segment ``seg`` (one
-    dense-output evaluation and one vectorised evaluation of the drive)."""
-    return _signals(seg, [column], t)[0]
-
-
-def _signals(seg: Segment, columns: list[str], t: np.ndarray) -> list[np.ndarray]:
-    """:func:`_signal` of several columns at once."""
-    _, out = seg.drive.evaluate(t, seg.dense(t))
-    return [np.broadcast_to(np.asarray(SIGNALS[c](out), float), t.shape) for c in columns]
-
-
 Search = tuple[Segment, str, float, float, float]
 """``(segment, column, sign, lo, hi)``: the least value of ``sign`` × the column on
 ``[lo, hi]`` is sought."""
@@ -577,32 +656,40 @@ def _grid_mins(searches: list[Search]) -> list[float]:
     the width at a smooth extreme; the least sample seen is kept, so a peak at an end of the
     bracket is found too).
 
-    The searches run level by level together: at each level, one dense-output evaluation and
-    one drive evaluation per segment serve every search on it (each search samples the same
-    times and gets the same values as on its own).
+    The searches run level by level together: at each level, one dense-output evaluation per
+    segment and one drive evaluation for all segments of one structure (:func:`_evaluate`)
+    serve every search (each search samples the same times and gets the same values as on
+    its own).
     """
     best = [math.inf] * len(searches)
     brackets = [(lo, hi) for *_, lo, hi in searches]
     active = list(range(len(searches)))
+    flat: dict[int, tuple] = {}
     for _ in range(REFINE_LEVELS):
         by_segment: dict[int, list[int]] = {}
         for i in active:
             by_segment.setdefault(id(searches[i][0]), []).append(i)
+        order = [i for group in by_segment.values() for i in group]
+        ts = {i: np.linspace(*brackets[i], REFINE_POINTS) for i in order}
+        pieces = [(searches[g[0]][0], np.concatenate([ts[i] for i in g])) for g in by_segment.values()]
+        _, out = _evaluate(pieces, flat)
+        shape = (len(order) * REFINE_POINTS,)
+        columns = {
+            c: np.broadcast_to(np.asarray(SIGNALS[c](out), float), shape)
+            for c in {searches[i][1] for i in order}
+        }
         still = []
-        for group in by_segment.values():
-            seg = searches[group[0]][0]
-            ts = [np.linspace(*brackets[i], REFINE_POINTS) for i in group]
-            columns = _signals(seg, [searches[i][1] for i in group], np.concatenate(ts))
-            for n, (i, t) in enumerate(zip(group, ts, strict=True)):
-                values = searches[i][2] * columns[n][n * REFINE_POINTS : (n + 1) * REFINE_POINTS]
-                if np.isnan(values).all():
-                    continue
-                j = int(np.nanargmin(values))
-                gain, best[i] = best[i] - float(values[j]), min(best[i], float(values[j]))
-                lo, hi = t[max(j - 1, 0)], t[min(j + 1, t.size - 1)]
-                brackets[i] = (lo, hi)
-                if not (hi - lo <= REFINE_XATOL or gain <= REFINE_GAIN * abs(best[i])):
-                    still.append(i)
+        for n, i in enumerate(order):
+            t = ts[i]
+            values = searches[i][2] * columns[searches[i][1]][n * REFINE_POINTS : (n + 1) * REFINE_POINTS]
+            if np.isnan(values).all():
+                continue
+            j = int(np.nanargmin(values))
+            gain, best[i] = best[i] - float(values[j]), min(best[i], float(values[j]))
+            lo, hi = t[max(j - 1, 0)], t[min(j + 1, t.size - 1)]
+            brackets[i] = (lo, hi)
+            if not (hi - lo <= REFINE_XATOL or gain <= REFINE_GAIN * abs(best[i])):
+                still.append(i)
         active = sorted(still)
         if not active:
             break
@@ -620,24 +707,36 @@ class Peaks:
     call returns the located value (a search not recorded runs on its own).
     """
 
-    def __init__(self, segs: list[Segment], which: np.ndarray, frame: pd.DataFrame):
-        self.segs, self.which, self.t_all = segs, which, frame.time_s.to_numpy()
+    def __init__(self, segs: list[Segment], which: np.ndarray, columns: dict[str, np.ndarray]):
+        self.segs, self.which, self.columns = segs, which, columns
+        self.t_all = columns["time_s"]
         self.recorded: dict[tuple, None] = {}
         self.located: dict[tuple, float] | None = None
 
+    def _rows(self, rows: pd.DataFrame) -> slice | np.ndarray:
+        """The positions of the frame's ``rows`` (a slice for a range of rows: no copy)."""
+        index = rows.index
+        start, stop, step = (getattr(index, a, None) for a in ("start", "stop", "step"))
+        if step == 1 and start is not None and stop is not None:
+            return slice(start, stop)
+        return index.to_numpy()
+
     def _bracket(self, column: str, kind: str, rows: pd.DataFrame) -> tuple[float, tuple | None]:
         """The grid's extreme and the search around it ``(segment number, column, sign, lo,
-        hi)``, or ``None`` where there is nothing to search."""
-        values = rows[column].to_numpy(float)
+        hi)``, or ``None`` where there is nothing to search (``rows``: rows of the frame whose
+        columns are :attr:`columns`, read as arrays, not through the frame)."""
+        at_rows = self._rows(rows)
+        values = np.asarray(self.columns[column][at_rows], float)
         if not len(values) or np.isnan(values).all():
             return math.nan, None
         at = int(np.nanargmin(values) if kind == "min" else np.nanargmax(values))
-        k, best, which, t_all = int(rows.index[at]), float(values[at]), self.which, self.t_all
+        positions = np.arange(self.t_all.size)[at_rows]
+        k, best, which, t_all = int(positions[at]), float(values[at]), self.which, self.t_all
         n_seg = which[k] if k < which.size else -1
         if n_seg < 0:
             return best, None
         seg, sign = self.segs[n_seg], 1.0 if kind == "min" else -1.0
-        times = rows.time_s.to_numpy()
+        times = t_all[at_rows]
         lo_t, hi_t = times.min(), times.max()
         lo = max(t_all[k - 1] if k > 0 and which[k - 1] == n_seg else t_all[k], lo_t, seg.t[0])
         hi = min(t_all[k + 1] if k + 1 < which.size and which[k + 1] == n_seg else t_all[k], hi_t, seg.t[-1])
@@ -758,18 +857,17 @@ def run(
     t, Y, sig, aux_on, n_before, which = _sample(segs, DT_OUT[scenario], t_brake)
     t_after = v["plug.t_end"] - t_stop if scenario == "plug" else v["foc.t_after"]
     braking_drive = segs[-1].drive
-    import pandas as pd
-
     cols = _columns(braking_drive, t, Y, sig, aux_on, t_stop, max(t_after, 0.0))
-    before = pd.DataFrame({k: v[:n_before] for k, v in cols.items()})  # with its left limit at the brake
+    before = _frame({k: v[:n_before] for k, v in cols.items()})  # with its left limit at the brake
     # One row per time: at a segment boundary the later segment's (the right limit) stays
     # (the times are sorted, equal ones adjacent).
     times = cols["time_s"]
     keep = np.append(times[1:] != times[:-1], True)
     which = np.concatenate([which, np.full(times.size - which.size, -1)])[keep]
-    df = pd.DataFrame({k: v[keep] for k, v in cols.items()})
+    kept = {k: v[keep] for k, v in cols.items()}
+    df = _frame(kept)
     yb, ys = state_at(segs, t_brake), segs[-1].y[:, -1]
-    peaks = Peaks(segs, which, df)
+    peaks = Peaks(segs, which, kept)
     view = metrics.RunView(
         scenario,
         braking_drive,

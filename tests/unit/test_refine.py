@@ -8,6 +8,7 @@ at an end of the bracket, and agree with scipy's bounded scalar search that it r
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -17,8 +18,10 @@ from hbrake.scenarios import _grid_min, _grid_mins
 from hbrake.simulate import Segment
 
 
+@dataclass(frozen=True)
 class _Drive:
-    """Outputs whose ``T_e_total_Nm`` column (:data:`hbrake.scenarios.SIGNALS`) is state 0."""
+    """Outputs whose ``T_e_total_Nm`` column (:data:`hbrake.scenarios.SIGNALS`) is state 0 (a
+    dataclass without numbers: the segments' drives share one structure, as a run's do)."""
 
     def evaluate(self, t, Y):
         return None, {"T_e_main": Y[0], "T_e_aux": np.zeros_like(Y[0])}
