@@ -220,21 +220,29 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
         return m.torque(F[0], F[1], i[0], i[1]), F, i
 
     V = b.p.V_nom
+    roots: list[float] = []
     for _ in range(100):
         v_qs = k * V
 
         def f(w, v_qs=v_qs):
             return torque_at(w, v_qs)[0] - shaft.T_L
 
-        # Motoring branch between synchronous speed and the pull-out slip (s <= 0.5 here).
-        if f(0.5 * w_b) < 0.0:
-            raise SimulationError(
-                f"at t = 0 s: no loaded steady state: the machine cannot carry "
-                f"{shaft.T_L:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)"
-            )
-        # Upper end just above synchronous speed, where the torque is negative: the bracket
-        # holds down to no load (T_L = 0: the root is synchronous speed itself).
-        w_r = brentq(f, 0.5 * w_b, w_b * (1.0 + 1e-9), xtol=1e-13)
+        # The fixed point contracts (each change of the root is ~0.03 times the last): from the
+        # third iteration the root is sought within the last change of the previous one.
+        w_r = None
+        if len(roots) >= 2:
+            w_r = _warm_root(f, roots[-1], max(abs(roots[-1] - roots[-2]), 1e-10 * w_b), w_b)
+        if w_r is None:
+            # Motoring branch between synchronous speed and the pull-out slip (s <= 0.5 here).
+            if f(0.5 * w_b) < 0.0:
+                raise SimulationError(
+                    f"at t = 0 s: no loaded steady state: the machine cannot carry "
+                    f"{shaft.T_L:.6g} N m at v_qs = {v_qs:.6g} V (battery {V:.6g} V)"
+                )
+            # Upper end just above synchronous speed, where the torque is negative: the bracket
+            # holds down to no load (T_L = 0: the root is synchronous speed itself).
+            w_r = brentq(f, 0.5 * w_b, w_b * (1.0 + 1e-9), xtol=1e-13)
+        roots.append(w_r)
         _, F, i = torque_at(w_r, v_qs)
         i_new = 1.5 * k * i[0] if drive.battery_1.coupling.name == "power" else i[0]
         try:
@@ -247,6 +255,38 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
     else:
         raise SimulationError("plug initial steady state did not converge")
     return drive.initial(aux=FluxState(*F), shaft=ShaftState(w_r, 0.0), battery_1=BatteryState(i_new, it))
+
+
+def _warm_root(f: Callable[[float], float], w_prev: float, width: float, w_b: float) -> float | None:
+    """The root of ``f`` (the torque surplus of the motoring branch) within ``width`` of
+    ``w_prev`` (the end capped just above ``w_b``, as the cold bracket's), to the same
+    ``xtol``; ``None`` where that bracket holds none (no sign change at its ends).
+
+    Parameters
+    ----------
+    f : callable
+        The function.
+    w_prev : float
+        The previous root (rad/s).
+    width : float
+        Half-width of the bracket (rad/s).
+    w_b : float
+        Synchronous speed (rad/s).
+
+    Returns
+    -------
+    float or None
+        The root.
+    """
+    from scipy.optimize import brentq
+
+    lo, hi = w_prev - width, min(w_prev + width, w_b * (1.0 + 1e-9))
+    if not lo < hi:
+        return None
+    try:  # brentq evaluates the ends first and refuses a bracket without a sign change
+        return brentq(f, lo, hi, xtol=1e-13)
+    except ValueError:
+        return None
 
 
 def foc_initial_state(drive: Drive, soc0: float) -> np.ndarray:
