@@ -14,10 +14,20 @@ run. Then the free acceleration of the 3-hp machine to 95 % speed, a batch of hy
 different inputs (:func:`hbrake.fast.run_batch`), and the start-up of a fresh process with
 an empty and with a warm compilation cache.
 
-The whole benchmark runs on one core (``sched_setaffinity``). Run with ``make benchmark`` or
-``.venv/bin/python benchmarks/run.py [--quick | --reference]`` (``--quick``: no Tsit5 route and
-no Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100;
-``--reference``: the reference path against 70a3f97 only).
+Issue 21's targets: the ``idaklu`` engine's whole ``run()`` and the Python around its solve
+(the run's time outside the SUNDIALS call), best of 5 in a fresh process, with generated C
+(pinned and in an ordinary, unpinned process) and on CasADi's virtual machine (``CC`` naming no
+compiler); a hybrid sweep of 1,000 samples on one core (``HBRAKE_SWEEP_RUNS``; 100 with
+``--quick``), generated C and VM; the small sweep (``benchmarks/sweep.py --n 24``: one worker
+against two, the cluster's start); the start-up of fresh ``hbrake`` processes (median of 5).
+At the end every target is printed beside its measured value.
+
+The whole benchmark runs on one core (``sched_setaffinity``; the unpinned measurements in
+child processes given every core). Run with ``make benchmark`` or
+``.venv/bin/python benchmarks/run.py [--quick | --reference | --around]`` (``--quick``: no Tsit5
+route and no Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100;
+``--reference``: the reference path against 70a3f97 only; ``--around``: that and the
+``idaklu`` rows only).
 ``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
 """
 
@@ -227,6 +237,206 @@ def startup() -> None:
         print(f"  hbrake run hybrid --engine {engine:6s} (the CLI), median of 5 {sorted(walls)[2]:6.2f} s")
 
 
+TARGETS: list[tuple[str, str, float, float]] = []
+"""(row, unit, measured, target) of each of issue 21's targets, printed together at the end."""
+
+
+def _target(row: str, unit: str, measured: float, target: float) -> None:
+    TARGETS.append((row, unit, measured, target))
+
+
+AROUND = """
+import json, sys, time
+from hbrake import idaklu
+from hbrake.scenarios import run
+
+class Timed:
+    # The solver group with its solve timed: what a run spends in SUNDIALS (C++).
+    spent = 0.0
+    def __init__(self, group):
+        self.group = group
+    def solve(self, *args):
+        t0 = time.perf_counter()
+        try:
+            return self.group.solve(*args)
+        finally:
+            Timed.spent += time.perf_counter() - t0
+
+made = idaklu.solver
+def solver(*args):
+    s = made(*args)
+    if not isinstance(s.group, Timed):
+        s.group = Timed(s.group)
+    return s
+idaklu.solver = solver
+out = {}
+for s in sys.argv[1:]:
+    run(s, engine="idaklu")
+    best = None
+    for _ in range(5):
+        t0, spent = time.perf_counter(), Timed.spent
+        run(s, engine="idaklu")
+        wall = time.perf_counter() - t0
+        if best is None or wall < best[0]:
+            best = (wall, Timed.spent - spent)
+    out[s] = best
+print(json.dumps(out))
+"""
+"""Best of 5 whole ``run()`` on ``idaklu`` per scenario and, in that run, the time inside the
+SUNDIALS solve (the rest is the Python around the solve), printed as JSON."""
+
+
+def _unpin() -> None:
+    """Every core for a child process (this one is pinned to one)."""
+    os.sched_setaffinity(0, range(os.cpu_count() or 1))
+
+
+def _around_in(env: dict, pinned: bool) -> dict:
+    """:data:`AROUND` in a fresh process, pinned to this one's core or on every core."""
+    out = subprocess.run(
+        [sys.executable, "-c", AROUND, *SCENARIOS],
+        env=env,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+        preexec_fn=None if pinned else _unpin,
+    ).stdout
+    return json.loads(out)
+
+
+AROUND_TARGETS = {"plug": 10.0, "regen": 15.0, "hybrid": 30.0}
+"""Issue 21's whole-``run()`` targets on the compiled engine with generated C, unpinned (ms)."""
+AROUND_PYTHON = 5.0
+"""Issue 21's target for the Python around the solve (ms a run)."""
+
+
+def around() -> None:
+    """Whole ``run()`` on ``idaklu`` and the Python around its solve: generated C and CasADi's
+    virtual machine (no C compiler: ``CC`` names none), pinned and in an ordinary process."""
+    print(
+        f"\nidaklu, whole run(), best of 5 in a fresh process (warm compile cache): the solve (SUNDIALS) and "
+        f"the Python around it; load average {os.getloadavg()[0]:.2f}"
+    )
+    print(f"{'scenario':8s} {'mode':22s} {'whole (ms)':>11s} {'solve (ms)':>11s} {'around (ms)':>12s}")
+    modes = (
+        ("generated C, unpinned", dict(os.environ), False),
+        ("generated C, pinned", dict(os.environ), True),
+        ("CasADi VM, unpinned", dict(os.environ, CC="/nonexistent/cc"), False),
+    )
+    for label, env, pinned in modes:
+        res = _around_in(env, pinned)
+        for s in SCENARIOS:
+            wall, solve = res[s]
+            print(f"{s:8s} {label:22s} {1e3 * wall:11.1f} {1e3 * solve:11.1f} {1e3 * (wall - solve):12.1f}")
+            if label == "generated C, unpinned":
+                _target(f"run {s} idaklu (C, unpinned, best of 5)", "ms", 1e3 * wall, AROUND_TARGETS[s])
+                _target(f"run {s} idaklu: Python around the solve", "ms", 1e3 * (wall - solve), AROUND_PYTHON)
+    print(f"load average at the end: {os.getloadavg()[0]:.2f}", flush=True)
+
+
+SWEEP_RUNS = int(os.environ.get("HBRAKE_SWEEP_RUNS", 100 if QUICK else 1000))
+"""Hybrid samples of the one-core sweep on ``idaklu`` (issue 21: 1,000 in ≤ 30 s)."""
+SWEEP = """
+import sys, time
+from hbrake import sweep
+fixed = [f.name for f in sweep.factors("hybrid") if not f.levels]
+sweep.run("hybrid", "lhs", 4, 1, vary=fixed, workers=0, engine="idaklu")  # the imports, the compile
+t0 = time.perf_counter()
+frame = sweep.run("hybrid", "lhs", int(sys.argv[1]), 0, vary=fixed, workers=0, engine="idaklu")
+print(time.perf_counter() - t0, int((frame.status != "ok").sum()))
+"""
+"""A hybrid LHS sweep in this process (``workers=0``) on ``idaklu``, its choice inputs at their
+defaults (one drive structure: one compilation), after a warm-up sweep."""
+
+
+def sweep_one_core() -> None:
+    """:data:`SWEEP_RUNS` hybrid samples of a sweep on one core, generated C and CasADi's VM."""
+    print(f"\nsweep of {SWEEP_RUNS} hybrid samples on idaklu, one core (choice inputs at their defaults):")
+    for label, env in (
+        ("generated C", dict(os.environ)),
+        ("CasADi VM", dict(os.environ, CC="/nonexistent/cc")),
+    ):
+        out = subprocess.run(
+            [sys.executable, "-c", SWEEP, str(SWEEP_RUNS)],
+            env=env,
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
+        wall, failed = float(out[0]), int(out[1])
+        print(
+            f"  {label:12s} {wall:7.1f} s ({1e3 * wall / SWEEP_RUNS:.1f} ms a sample, {failed} failed)",
+            flush=True,
+        )
+        if label == "generated C":
+            _target(
+                f"sweep: {SWEEP_RUNS} hybrid samples on idaklu, one core", "s", wall, 30.0 * SWEEP_RUNS / 1000
+            )
+    print(f"  load average at the end: {os.getloadavg()[0]:.2f}")
+
+
+def small_sweep() -> None:
+    """24 hybrid samples on the scipy engine, one worker against two (``benchmarks/sweep.py``)."""
+    print("\nsmall sweep: benchmarks/sweep.py --n 24 (scipy engine), unpinned:", flush=True)
+
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "sweep.py"), "--n", "24"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+        preexec_fn=_unpin,
+    ).stdout
+    print("  " + out.strip().replace("\n", "\n  "))
+    for line in out.splitlines():
+        if line.startswith("speedup"):
+            _target(
+                "small sweep: 24 hybrid samples, 2 workers vs 1 (scipy)",
+                "x",
+                float(line.split()[-1][:-1]),
+                1.7,
+            )
+        if line.startswith("2 workers: cluster start"):
+            _target("small sweep: fixed cluster start", "s", float(line.split()[4]), 4.0)
+
+
+STARTUP = (
+    (("run", "plug"), 1.0),
+    (("params", "plug"), 0.6),
+    (("run", "hybrid", "--engine", "idaklu"), 1.5),
+)
+"""The CLI commands of issue 21's start-up targets and their targets (s, median of 5 fresh processes)."""
+
+
+def startup_targets() -> None:
+    """Wall time of fresh ``hbrake`` processes, median of 5 (after one that warms the disk caches)."""
+    print(f"\nstart-up, fresh processes (unpinned), median of 5; load average {os.getloadavg()[0]:.2f}:")
+
+    for args, target in STARTUP:
+        cli = [sys.executable, "-m", "hbrake", *args]
+        subprocess.run(cli, capture_output=True, check=True, cwd=ROOT, preexec_fn=_unpin)
+        walls = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            subprocess.run(cli, capture_output=True, check=True, cwd=ROOT, preexec_fn=_unpin)
+            walls.append(time.perf_counter() - t0)
+        median = sorted(walls)[2]
+        print(f"  hbrake {' '.join(args):35s} {median:6.2f} s (all: {', '.join(f'{w:.2f}' for w in walls)})")
+        _target(f"hbrake {' '.join(args)} (median of 5)", "s", median, target)
+
+
+def targets() -> None:
+    """Every target measured in this run beside its value."""
+    print(f"\nissue 21's targets, as measured above (load average now {os.getloadavg()[0]:.2f}):")
+    print(f"{'target':62s} {'measured':>10s} {'target':>8s}  met")
+    for row, unit, measured, target in TARGETS:
+        met = measured >= target if unit == "x" else measured <= target
+        bound = "≥" if unit == "x" else "≤"
+        print(f"{row:62s} {measured:8.2f} {unit:2s} {bound}{target:6.2f}  {'yes' if met else 'no'}")
+
+
 OLD_COMMIT = "70a3f97"
 """The last commit before the components (the reference path's speed to beat, issue 21)."""
 TIMING = """
@@ -273,17 +483,27 @@ def reference_against_old(rounds: int = 2) -> None:
     for s in SCENARIOS:
         (wo, co), (wn, cn) = best["old"][s], best["new"][s]
         print(f"{s:8s} {1e3 * wo:14.1f} {1e3 * wn:10.1f} {wo / wn:8.2f}x {co / cn:12.2f}x")
+        _target(f"reference path {s} vs {OLD_COMMIT} (speed-up, aim 2x)", "x", wo / wn, 1.0)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}\n", flush=True)
 
 
 def main() -> None:
     reference_against_old()
     if "--reference" in sys.argv:
+        targets()
+        return
+    around()
+    if "--around" in sys.argv:
+        targets()
         return
     routes()
+    sweep_one_core()
+    small_sweep()
     free_acceleration()
     batch()
     startup()
+    startup_targets()
+    targets()
 
 
 if __name__ == "__main__":
