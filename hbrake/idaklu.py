@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from hbrake import tree
+from hbrake import traced, tree
 from hbrake.drive import Drive
 
 PINS = {"pybammsolvers": "0.14.1", "casadi": "3.8.1"}
@@ -304,11 +304,14 @@ def solve(drive: Drive, y0: np.ndarray, t0: float, t1: float, crossings, rtol: f
         sel[index, k], levels[k] = 1.0, level
     p = np.concatenate([leaves, sel.ravel(order="F"), levels])
     y0 = np.asarray(y0, float)
-    g0 = np.asarray(s.events(t0, y0, p)).ravel()
+    # Through CasADi's function buffer (~1 µs a call; a call on NumPy arrays converts them to
+    # CasADi matrices, ~0.2 ms).
+    events = traced.Evaluator(s.events, p)
+    g0 = events(t0, y0).ravel()
     # IDA stops at any zero: an event is right only if it starts non-negative (a zero one is
     # inactive until it leaves zero) and fires falling.
     assert (g0 >= 0.0).all(), f"an event starts negative: {g0}"
-    yp0 = np.asarray(s.rates(t0, y0, p)).ravel()
+    yp0 = traced.Evaluator(s.rates, p)(t0, y0).ravel()
     with s.lock:
         sol = s.group.solve(np.array([t0, t1]), np.array([]), y0[None], yp0[None], p[None])[0]
     t = np.asarray(sol.t)
@@ -316,7 +319,7 @@ def solve(drive: Drive, y0: np.ndarray, t0: float, t1: float, crossings, rtol: f
     yp = np.asarray(sol.yp).reshape(t.size, s.size).T
     fired = None
     if sol.flag == ROOT_RETURN:
-        g = np.asarray(s.events(t[-1], y[:, -1], p)).ravel()
+        g = events(t[-1], y[:, -1]).ravel()
         fired = int(np.argmin(np.abs(g)))
     message = "" if sol.flag >= 0 else idaklu.sundials_error_message(sol.flag)
     return Solution(t, y, yp, fired, int(sol.flag), message, int(t.size))
