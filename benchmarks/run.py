@@ -24,10 +24,11 @@ At the end every target is printed beside its measured value.
 
 The whole benchmark runs on one core (``sched_setaffinity``; the unpinned measurements in
 child processes given every core). Run with ``make benchmark`` or
-``.venv/bin/python benchmarks/run.py [--quick | --reference | --around]`` (``--quick``: no Tsit5
+``.venv/bin/python benchmarks/run.py [--quick | --reference | --targets]`` (``--quick``: no Tsit5
 route and no Kvaerno5 with diffrax's default Newton settings or PID control, a batch of 100;
-``--reference``: the reference path against 70a3f97 only; ``--around``: that and the
-``idaklu`` rows only).
+``--reference``: the reference path against 70a3f97 only; ``--targets``: that and the rows of
+issue 21's targets only, not the routes, the free acceleration, the batch and the compiled
+path's start-up).
 ``HBRAKE_BATCH`` sets the batch size (default 1,000). Prints; asserts nothing.
 """
 
@@ -493,16 +494,16 @@ def main() -> None:
         targets()
         return
     around()
-    if "--around" in sys.argv:
+    sweep_one_core()
+    small_sweep()
+    startup_targets()
+    if "--targets" in sys.argv:
         targets()
         return
     routes()
-    sweep_one_core()
-    small_sweep()
     free_acceleration()
     batch()
     startup()
-    startup_targets()
     targets()
 
 

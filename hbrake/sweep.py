@@ -534,16 +534,36 @@ its workers), for CPU-bound tasks that hold little data, on a machine the sweep 
   every second."""
 
 
+def start_method() -> str:
+    """How the local workers' processes are made: ``fork`` on Linux while JAX is not loaded in
+    this process, else ``spawn`` (Dask's default).
+
+    A forked worker starts with this process's imports (Dask, NumPy, pandas, hbrake): the
+    cluster of two started in 0.3–0.5 s, where spawned workers, each importing them again, took
+    4.3–4.9 s (measured at load 6 on 2 cores). JAX's runtime threads do not survive a fork
+    (a kernel that ran the compiled path keeps them), and macOS forks no process that uses its
+    system frameworks safely: there the workers are spawned.
+
+    Returns
+    -------
+    str
+        ``fork`` or ``spawn``.
+    """
+    return "fork" if sys.platform.startswith("linux") and "jax" not in sys.modules else "spawn"
+
+
 def local_cluster(workers: int):
-    """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
-    with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without the workers' statistical
-    profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU (:func:`dask_setup`)."""
+    """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, made by
+    :func:`start_method`, started with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without
+    the workers' statistical profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU
+    (:func:`dask_setup`)."""
     import dask
     from distributed import LocalCluster
 
     cluster = None
+    config = {**CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": start_method()}
     try:
-        with _workers_ignore_ctrl_c(), dask.config.set(CLUSTER_CONFIG):
+        with _workers_ignore_ctrl_c(), dask.config.set(config):
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,

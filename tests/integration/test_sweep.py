@@ -373,20 +373,35 @@ def _tick_ms(dask_worker=None, dask_scheduler=None) -> float:
     return float((dask_worker or dask_scheduler).periodic_callbacks["tick"].callback_time)
 
 
-def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned():
+def _probe() -> object:
+    return getattr(sys.modules.get("hbrake.sweep"), "_fork_probe", None)
+
+
+def test_start_method_forks_only_without_jax(monkeypatch):
+    monkeypatch.delitem(sys.modules, "jax", raising=False)
+    assert sweep.start_method() == ("fork" if sys.platform.startswith("linux") else "spawn")
+    monkeypatch.setitem(sys.modules, "jax", object())
+    assert sweep.start_method() == "spawn"
+
+
+def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned(monkeypatch):
     import dask
     from distributed import Client
 
     before = signal.getsignal(signal.SIGINT)
     cpus = sorted(os.sched_getaffinity(0))
+    token = object().__repr__()
+    monkeypatch.setattr(sweep, "_fork_probe", token, raising=False)  # seen by a forked worker only
     cluster = sweep.local_cluster(2)
     try:
         with Client(cluster) as client:
+            probes = client.run(_probe)
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
             ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
             trim = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
             ticks = {*client.run(_tick_ms).values(), client.run_on_scheduler(_tick_ms)}
             pinned = list(client.run(_cpus_of_threads).values())
+        assert set(probes.values()) == {token if sweep.start_method() == "fork" else None}
         assert set(flags.values()) == {False} and set(ignored.values()) == {True}
         assert set(trim.values()) == {os.environ.get("MALLOC_TRIM_THRESHOLD_")}  # Dask's 65536 not set
         assert ticks == {1000.0}  # the scheduler's and the workers' event-loop tick: every second
