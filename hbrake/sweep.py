@@ -500,15 +500,18 @@ its workers), for CPU-bound tasks that hold little data, on a machine the sweep 
 
 
 def local_cluster(workers: int):
-    """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes, started
-    with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without the workers' statistical
-    profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU (:func:`dask_setup`)."""
+    """The sweep's ``LocalCluster``: ``workers`` single-threaded worker processes,
+    spawned (a clean interpreter: a fork would copy the locks this process's threads hold,
+    dask/distributed#3555), started with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without
+    the workers' statistical profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU
+    (:func:`dask_setup`)."""
     import dask
     from distributed import LocalCluster
 
     cluster = None
+    config = {**CLUSTER_CONFIG, "distributed.worker.multiprocessing-method": "spawn"}
     try:
-        with _workers_ignore_ctrl_c(), dask.config.set(CLUSTER_CONFIG):
+        with _workers_ignore_ctrl_c(), dask.config.set(config):
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
