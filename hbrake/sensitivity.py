@@ -311,12 +311,17 @@ PERIODIC = ("plug.switch_angle_deg",)
 """Inputs whose range is one period (a phase angle: both ends give the same run). They are
 left out of the one-at-a-time study; :func:`envelope` reports their effect."""
 
+HYPOTHESES = ("machine_main.parameters",)
+"""Choices that replace what the thesis prints by a hypothesis about its source (Krause's 50-hp
+machine instead of Table II): not an input the thesis leaves unstated, so left out of the
+one-at-a-time study; the reproduction report tests each on its own."""
+
 
 def plan(scenario_names: Iterable[str] = scenarios.SCENARIOS) -> list[Setting]:
     """The settings of the study.
 
-    Every register entry a scenario uses at its low and high end (except the
-    :data:`PERIODIC` and :data:`CONDITIONAL` ones), every choice of a choice entry (register or
+    Every register entry a scenario uses at its low and high end (except the :data:`PERIODIC`,
+    :data:`CONDITIONAL` and :data:`HYPOTHESES` ones), every choice of a choice entry (register or
     thesis input);
     stated numbers are not varied.
 
@@ -332,7 +337,7 @@ def plan(scenario_names: Iterable[str] = scenarios.SCENARIOS) -> list[Setting]:
     out: list[Setting] = []
     for s in scenario_names:
         for name, e in scenarios.entries(s).items():
-            if (e.kind != "assumption" and not e.choices) or name in PERIODIC + CONDITIONAL:
+            if (e.kind != "assumption" and not e.choices) or name in PERIODIC + CONDITIONAL + HYPOTHESES:
                 continue
             if e.choices:
                 out += [Setting(name, s, "choice", c) for c in e.choices]

@@ -77,6 +77,8 @@ def test_plan_covers_every_register_entry_and_the_guard():
                 assert got == []  # a phase angle: its envelope, not its ends
             elif name in sensitivity.CONDITIONAL:
                 assert got == []  # acts only under a non-default setting (reserve brake, saturation)
+            elif name in sensitivity.HYPOTHESES:
+                assert got == []  # a hypothesis about the thesis's source: the reproduction report's
             elif e.kind == "assumption" and not e.choices:
                 assert got == [("low", e.low), ("high", e.high)]
             elif e.choices:
