@@ -64,7 +64,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from hbrake import assumptions, robustness, scenarios, sweep, thesis
+from hbrake import _provenance, assumptions, robustness, scenarios, sweep, thesis
 from hbrake._sweep_design import Factor
 from hbrake._validate import ParameterError, exit_with
 from hbrake.display import Number as N
@@ -923,15 +923,18 @@ def main(argv: list[str] | None = None) -> int:
     a.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summary, points = calibrate(a.sweeps or a.out, a.workers, engine=a.engine, budget=budget)
-    from hbrake.cli import version_fields
-
-    summary = {**version_fields(), "git": sweep._git_commit(a.out), "finished": sweep._now(), **summary}
+    summary = {
+        **_provenance.version_fields(),
+        "git": _provenance.git_commit(a.out),
+        "finished": _provenance.now(),
+        **summary,
+    }
     summary["wall_s"] = time.perf_counter() - t0
     for f in summary["factors"]:
         f.pop("periodic", None)
     points = points.astype({c: "str" for c in summary["options"]})
     sweep.write_table(points, a.out / POINTS)
-    sweep._write_json(a.out / FILE, summary)
+    sweep.write_json(a.out / FILE, summary)
     print(f"calibration: {len(points)} points, {N(summary['wall_s']):.0f} s", file=sys.stderr)
     return 0
 

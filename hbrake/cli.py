@@ -46,7 +46,7 @@ Output:
 * Every JSON object hbrake writes (``run``, ``compare``, ``envelope``, ``params``, the sweep
   manifests, the robustness and calibration records) begins with ``version``, hbrake's
   version; ``hbrake``, the same value under the old key, stays for one release
-  (:func:`version_fields`).
+  (:func:`~hbrake._provenance.version_fields`).
 * A missing value (NaN, or an infinity) is ``null`` in JSON and also printed ``null`` in the
   text output of ``run`` and ``compare``; in CSV it is an empty cell.
 * A write error (a full disk, ``> /dev/full``) is one line and status 2.
@@ -65,12 +65,12 @@ import os
 import sys
 import tempfile
 import textwrap
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
+from hbrake._provenance import version, version_fields
 from hbrake._validate import DataFileError, ParameterError, file_mode
 from hbrake.drive import SimulationError
 from hbrake.scenarios import SCENARIOS, entries, resolve, run, solver_name
@@ -174,32 +174,6 @@ class _Version(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         print(f"hbrake {version()}")
         parser.exit()
-
-
-def version() -> str:
-    """hbrake's version: the installed distribution's metadata, else (a checkout that is not
-    installed) ``project.version`` of the ``pyproject.toml`` beside the package."""
-    import importlib.metadata
-
-    try:
-        return importlib.metadata.version("hbrake")
-    except importlib.metadata.PackageNotFoundError:
-        pass
-    pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
-    with contextlib.suppress(OSError, tomllib.TOMLDecodeError, KeyError, TypeError):
-        project = tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"]
-        if project["name"] == "hbrake":
-            return str(project["version"])
-    return "unknown"
-
-
-def version_fields() -> dict[str, str]:
-    """The version keys that open every JSON object hbrake writes: ``version`` (:func:`version`)
-    and ``hbrake``, the same value under the key's old name, kept for one release (0.1.x) for
-    readers of the old key and then removed. Readers of stored files take either
-    (:func:`hbrake.sweep.read_json`)."""
-    v = version()
-    return {"version": v, "hbrake": v}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -384,9 +358,10 @@ def _no_csv_with_json(args) -> None:
 def run_document(res, overrides: dict | None = None, engine: str = "scipy", variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake run --json``.
 
-    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``engine``,
-    ``rtol`` and ``solver`` (the engine's default tolerance and its solver), ``variant`` (the
-    name of :data:`hbrake.variants.VARIANTS` the run starts from, ``thesis`` by default),
+    Keys: ``version`` (and ``hbrake``, :func:`~hbrake._provenance.version_fields`),
+    ``scenario``, ``engine``, ``rtol`` and ``solver`` (the engine's default tolerance and its
+    solver), ``variant`` (the name of :data:`hbrake.variants.VARIANTS` the run starts from,
+    ``thesis`` by default),
     ``inputs`` (every resolved input, ``SECTION.KEY -> value``), ``input_units``, ``overrides``
     (the variant's and the ``--set`` values as parsed), ``metrics`` (NaN as ``null``) and
     ``units`` (per metric, from :data:`hbrake.metrics.REGISTRY`: ``unit``, ``meaning`` and
@@ -487,9 +462,10 @@ def params_text(scenario: str, variant: str = "thesis") -> str:
 def params_document(scenario: str, variant: str = "thesis") -> dict:
     """The JSON object of ``hbrake params SCENARIO --json``.
 
-    Keys: ``version`` (and ``hbrake``, :func:`version_fields`), ``scenario``, ``variant`` (the
-    name of :data:`hbrake.variants.VARIANTS`) and ``inputs``: per input (``SECTION.KEY``, in
-    the text's order) its ``value`` (the variant's), ``unit``, ``kind``
+    Keys: ``version`` (and ``hbrake``, :func:`~hbrake._provenance.version_fields`),
+    ``scenario``, ``variant`` (the name of :data:`hbrake.variants.VARIANTS`) and ``inputs``:
+    per input (``SECTION.KEY``, in the text's order) its ``value`` (the variant's), ``unit``,
+    ``kind``
     (``thesis`` or ``assumption``), ``allowed`` and ``plausible`` (``{"low", "high"}`` of a
     number, ``{"choices"}`` of a choice; ``plausible`` also its ``reason``, ``null`` where the
     register states none and the plausible range is the allowed one), ``source``, ``reason``
@@ -588,8 +564,8 @@ def _verdict_counts(table) -> dict[str, int]:
 
 def compare_document(table) -> dict:
     """The JSON object of ``hbrake compare --json``: ``version`` (and ``hbrake``,
-    :func:`version_fields`), ``columns``, ``rows`` (one object per thesis value, with its kind
-    and rule; NaN as ``null``), ``verdicts`` (counts over all rows) and
+    :func:`~hbrake._provenance.version_fields`), ``columns``, ``rows`` (one object per thesis
+    value, with its kind and rule; NaN as ``null``), ``verdicts`` (counts over all rows) and
     ``verdicts_substantive`` (over the substantive rows)."""
     from hbrake.thesis import substantive
 

@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hbrake import assumptions, scenarios, simulate, thesis
+from hbrake import _provenance, assumptions, scenarios, simulate, thesis
 from hbrake._sweep_design import Factor, factors, sample_table
 from hbrake._validate import exit_with
 from hbrake.display import Number as N
@@ -804,18 +804,17 @@ def load_claims(folder: Path | None = None) -> pd.DataFrame:
 def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) -> None:
     """The claims table and its manifest (same keys as ``hbrake.sweep.manifest`` where they apply)."""
     from hbrake import metrics, sweep
-    from hbrake.cli import version_fields
 
     path = folder / CLAIMS_FILE
     sweep.write_table(frame, path)
     doc = {
-        **version_fields(),
-        "git": sweep._git_commit(folder),
+        **_provenance.version_fields(),
+        "git": _provenance.git_commit(folder),
         "status": "complete",
         "samples": len(frame),
         "failed": int((frame["status"] != "ok").sum()),
         "started": started,
-        "finished": sweep._now(),
+        "finished": _provenance.now(),
         "format": "parquet",
         "columns": list(frame.columns),
         "metrics": [
@@ -826,7 +825,7 @@ def write_claims(frame: pd.DataFrame, folder: Path, spec: dict, started: str) ->
         "side_spaces": {label: [f.describe() for f in side_factors(label)] for label in SIDE_SPACES},
         **spec,
     }
-    sweep._write_json(sweep.manifest_path(path), doc)
+    sweep.write_json(sweep.manifest_path(path), doc)
 
 
 MORRIS_R = {"plug": 20, "regen": 20, "hybrid": 20}
@@ -891,7 +890,7 @@ def main(argv: list[str] | None = None) -> int:
             space="plausible",
         )
         print(f"sobol {s} on {keep}: {N(time.perf_counter() - t0):.0f} s", file=sys.stderr)
-    started = sweep._now()
+    started = _provenance.now()
     frame = claims_table(a.n, a.seed, a.contrary_n, workers=a.workers, engine=engine, rtol=rtol)
     spec = {
         "design": "lhs",

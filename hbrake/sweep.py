@@ -36,14 +36,12 @@ tables; :func:`load` reads a stored sweep with its manifest.
 from __future__ import annotations
 
 import contextlib
-import datetime
 import hashlib
 import json
 import logging
 import math
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -55,7 +53,7 @@ from typing import IO, Any
 import numpy as np
 import pandas as pd
 
-from hbrake import metrics, scenarios
+from hbrake import _provenance, metrics, scenarios
 from hbrake._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
 from hbrake._validate import ParameterError, file_mode
 from hbrake.simulate import DEFAULT_RTOL, ENGINES
@@ -241,42 +239,6 @@ def _spec(scenario, design, n, seed, fs, fixed, engine, rtol, chunk, space="regi
     }
 
 
-def _git_commit(outputs: Path | None = None, root: Path | None = None) -> dict:
-    """The commit of the package's checkout and whether its tracked files differ from it
-    (``dirty``), changes under ``outputs`` (the folder a sweep writes, whose files are what is
-    being made) left out; ``None`` outside a git checkout.
-
-    Parameters
-    ----------
-    outputs : pathlib.Path, optional
-        The folder the caller writes.
-    root : pathlib.Path, optional
-        The checkout (default: the package's).
-
-    Returns
-    -------
-    dict
-        ``commit`` (str or None), ``dirty`` (bool or None).
-    """
-    root = root or Path(__file__).resolve().parent.parent
-    info: dict[str, Any] = {"commit": None, "dirty": None}
-    with contextlib.suppress(OSError, subprocess.SubprocessError):
-        run = subprocess.run
-        head = run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10)
-        if head.returncode == 0:
-            info["commit"] = head.stdout.strip()
-            cmd = ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", "."]
-            if outputs is not None:
-                cmd.append(f":(exclude){Path(outputs).resolve()}")
-            st = run(cmd, capture_output=True, text=True, timeout=10)
-            info["dirty"] = bool(st.stdout.strip()) if st.returncode == 0 else None
-    return info
-
-
-def _now() -> str:
-    return datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
-
-
 def _atomic(path: Path, fill: Callable[[Path], None]) -> None:
     """``fill(tmp)`` writes a temporary file in ``path``'s folder, renamed onto ``path``."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
@@ -290,7 +252,17 @@ def _atomic(path: Path, fill: Callable[[Path], None]) -> None:
             os.unlink(tmp)
 
 
-def _write_json(path: Path, doc: dict) -> None:
+def write_json(path: Path, doc: dict) -> None:
+    """Write ``doc`` to ``path`` as indented JSON, atomically (a temporary file renamed onto it).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (its folder exists).
+    doc : dict
+        A JSON object without NaN or infinities.
+    """
+
     def fill(tmp: Path) -> None:
         tmp.write_text(json.dumps(doc, indent=1, allow_nan=False) + "\n", encoding="utf-8")
 
@@ -351,7 +323,7 @@ class _Journal:
                     f"or delete it"
                 )
             folder.mkdir()
-            _write_json(spec_file, spec)
+            write_json(spec_file, spec)
 
     def file(self, chunk: int) -> Path:
         return self.folder / f"chunk-{chunk:06d}.parquet"
@@ -670,7 +642,7 @@ def run(
     table = sample_table(design, n, seed, fs)
     total = len(table)
     journal = _Journal(journal_path(out_path), spec, resume) if out_path is not None else None
-    started = _now()
+    started = _provenance.now()
     chunks = {} if journal is None else journal.done()
     tasks = []
     for c in range(math.ceil(total / chunk)):
@@ -749,21 +721,19 @@ def manifest(
     make the checkout dirty)."""
     import importlib.metadata
 
-    from hbrake.cli import version_fields
-
     versions = {}
     for dist in ("dask", "distributed", "SALib", "scipy", "numpy", "pandas", "pyarrow"):
         with contextlib.suppress(importlib.metadata.PackageNotFoundError):
             versions[dist] = importlib.metadata.version(dist)
     return {
-        **version_fields(),
-        "git": _git_commit(outputs),
+        **_provenance.version_fields(),
+        "git": _provenance.git_commit(outputs),
         "status": status,
         "samples": total,
         "done": len(frame),
         "failed": int((frame.status != STATUS_OK).sum()),
         "started": started,
-        "finished": _now(),
+        "finished": _provenance.now(),
         "run_on": engine_text,
         "format": fmt,
         "columns": list(frame.columns),
@@ -777,13 +747,13 @@ def manifest(
 def _finish(frame, out: Path, spec, status, started, engine_text, total) -> None:
     write_table(frame, out)
     doc = manifest(frame, spec, status, started, engine_text, total, out.suffix.lstrip("."), out.parent)
-    _write_json(manifest_path(out), doc)
+    write_json(manifest_path(out), doc)
 
 
 def read_json(path: Path) -> dict:
     """A JSON object hbrake wrote (a sweep manifest, the calibration's summary), with its
     ``version``: a file written before that key has only ``hbrake``, the same value under the
-    key's old name (:func:`hbrake.cli.version_fields`), and is read as if it had both."""
+    key's old name (:func:`hbrake._provenance.version_fields`), and is read as if it had both."""
     doc = json.loads(path.read_text(encoding="utf-8"))
     if "version" not in doc and "hbrake" in doc:
         doc = {"version": doc["hbrake"], **doc}

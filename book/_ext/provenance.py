@@ -24,9 +24,10 @@ import hashlib
 import html
 import json
 import pathlib
-import subprocess
 import sys
 from importlib import metadata
+
+from hbrake._provenance import git_label
 
 KEY = "hbrake_provenance"
 """Key of the provenance record in a notebook's metadata."""
@@ -41,22 +42,14 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 LOCK = ROOT / "requirements.lock"
 
 
-def _git(*args: str, cwd: pathlib.Path) -> str:
-    out = subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, check=True)
-    return out.stdout.strip()
-
-
 def git_commit(root: pathlib.Path = ROOT) -> str:
     """``HEAD``'s full hash, ``-dirty`` appended if a tracked file has uncommitted changes.
 
-    ``"unknown"`` outside a git work tree (e.g. an unpacked source archive).
+    ``"unknown"`` outside a git work tree (e.g. an unpacked source archive). The one
+    implementation is :func:`hbrake._provenance.git_label` (the sweeps' manifests use the same
+    check).
     """
-    try:
-        commit = _git("rev-parse", "HEAD", cwd=root)
-        dirty = _git("status", "--porcelain", "--untracked-files=no", cwd=root)
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return commit + ("-dirty" if dirty else "")
+    return git_label(root)
 
 
 def lock_sha256(lock: pathlib.Path = LOCK) -> str:

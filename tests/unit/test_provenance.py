@@ -160,7 +160,7 @@ def test_a_built_page_shows_the_recorded_provenance(tmp_path):
 def test_a_sweep_is_dirty_for_tracked_changes_outside_what_it_writes(tmp_path):
     """The manifests name a clean commit while a sweep writes its own folder: changes there (and
     untracked files) are not the checkout's; a changed tracked file elsewhere is."""
-    from hbrake.sweep import _git_commit
+    from hbrake._provenance import git_commit
 
     def git(*args):
         subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
@@ -173,7 +173,7 @@ def test_a_sweep_is_dirty_for_tracked_changes_outside_what_it_writes(tmp_path):
     git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "c")
     (tmp_path / "out" / "table.csv").write_text("2\n")
     (tmp_path / "untracked.txt").write_text("x\n")
-    assert _git_commit(tmp_path / "out", root=tmp_path)["dirty"] is False
-    assert _git_commit(root=tmp_path)["dirty"] is True
+    assert git_commit(tmp_path / "out", root=tmp_path)["dirty"] is False
+    assert git_commit(root=tmp_path)["dirty"] is True
     (tmp_path / "code.py").write_text("2\n")
-    assert _git_commit(tmp_path / "out", root=tmp_path)["dirty"] is True
+    assert git_commit(tmp_path / "out", root=tmp_path)["dirty"] is True
