@@ -132,6 +132,18 @@ class BatteryParameters:
         """Load a cell (``[values]``: E_0, R, K, A, B, Q, V_nom, tau) from ``path``.
 
         Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+
+        Parameters
+        ----------
+        path : pathlib.Path
+            A TOML file with a ``[values]`` table (e.g. ``data/cell_li_ion_3v3_2ah3.toml``).
+        name : str, optional
+            A label for tables and plots.
+
+        Returns
+        -------
+        BatteryParameters
+            The validated cell.
         """
         return build(cls, read_table(path), f"{path}", skip=("cell",), extra={"name": text("name", name)})
 
@@ -141,6 +153,22 @@ class BatteryParameters:
 
         ``N_s = V_nom/cell.V_nom`` in series, ``N_p = Q/cell.Q`` in parallel (real numbers,
         as in Appendix 3); ``tau`` is the cell's.
+
+        Parameters
+        ----------
+        cell : BatteryParameters
+            The cell.
+        V_nom : float
+            The pack's nominal voltage (V), > 0.
+        Q : float
+            The pack's capacity (Ah), > 0.
+        name : str, optional
+            A label for tables and plots.
+
+        Returns
+        -------
+        BatteryParameters
+            The pack, with ``cell`` set.
         """
         instance("cell", cell, BatteryParameters)
         V_nom = positive("V_nom", V_nom, "V")
@@ -183,7 +211,13 @@ class BatteryParameters:
 
 
 def thesis_cell() -> BatteryParameters:
-    """The 3.3-V, 2.3-Ah Li-ion cell of §2.4."""
+    """The 3.3-V, 2.3-Ah Li-ion cell of §2.4.
+
+    Returns
+    -------
+    BatteryParameters
+        Read from ``data/cell_li_ion_3v3_2ah3.toml``.
+    """
     return BatteryParameters.from_toml(CELL_FILE, "3.3-V 2.3-Ah Li-ion cell")
 
 
@@ -221,13 +255,25 @@ def _pack_rating(section: str, path: Path | None = None) -> tuple[float, float]:
 
 
 def thesis_pack_main() -> BatteryParameters:
-    """The 460-V, 100-Ah pack of the 50-hp main motor, scaled from the cell (Appendix 3)."""
+    """The 460-V, 100-Ah pack of the 50-hp main motor, scaled from the cell (Appendix 3).
+
+    Returns
+    -------
+    BatteryParameters
+        The rating ``[main]`` of ``data/packs.toml`` scaled from :func:`thesis_cell`.
+    """
     V_nom, Q = _pack_rating("main")
     return BatteryParameters.from_cell(thesis_cell(), V_nom, Q, "460-V 100-Ah main pack")
 
 
 def thesis_pack_aux() -> BatteryParameters:
-    """The 220-V, 6.5-Ah pack of the 3-hp auxiliary motor, scaled from the cell (Appendix 3)."""
+    """The 220-V, 6.5-Ah pack of the 3-hp auxiliary motor, scaled from the cell (Appendix 3).
+
+    Returns
+    -------
+    BatteryParameters
+        The rating ``[aux]`` of ``data/packs.toml`` scaled from :func:`thesis_cell`.
+    """
     V_nom, Q = _pack_rating("aux")
     return BatteryParameters.from_cell(thesis_cell(), V_nom, Q, "220-V 6.5-Ah auxiliary pack")
 
@@ -296,6 +342,20 @@ class BatteryModel:
         Eq. 2.52 (discharge) where ``i_star > 0``, corrected eq. 2.51 (charge) elsewhere;
         any array namespace (:mod:`hbrake.xp`). The simulation checks the domain on
         accepted steps (:mod:`hbrake.simulate`), never inside a right-hand side.
+
+        Parameters
+        ----------
+        i : float or array_like
+            Battery current (A, + = discharge).
+        i_star : float or array_like
+            Filtered current i* (A).
+        it : float or array_like
+            Extracted charge (Ah).
+
+        Returns
+        -------
+        float or array_like
+            V (V), in the namespace of the arguments.
         """
         xp = namespace(i, i_star, it)
         Q, KQ = self.Q, self.KQ
@@ -305,7 +365,24 @@ class BatteryModel:
         return xp.where(i_star > 0.0, discharge, charge)
 
     def check(self, V: float, i: float, i_star: float, it: float) -> None:
-        """Raise :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``."""
+        """Raise :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``.
+
+        Parameters
+        ----------
+        V : float
+            Terminal voltage (V).
+        i : float
+            Battery current (A, + = discharge), for the message.
+        i_star : float
+            Filtered current i* (A), for the message.
+        it : float
+            Extracted charge (Ah).
+
+        Raises
+        ------
+        BatteryDomainError
+            Outside the domain.
+        """
         Q = self.Q
         if not 0.0 <= it < Q:
             raise BatteryDomainError(
@@ -330,6 +407,20 @@ class BatteryModel:
         """Terminal voltage (V) of :meth:`terminal_voltage`, checked, as a float.
 
         Raises :class:`BatteryDomainError` unless ``0 ≤ it < Q`` and ``0 ≤ V ≤ 2 E_0``.
+
+        Parameters
+        ----------
+        i : float
+            Battery current (A, + = discharge).
+        i_star : float
+            Filtered current i* (A).
+        it : float
+            Extracted charge (Ah).
+
+        Returns
+        -------
+        float
+            V (V).
         """
         if not 0.0 <= it < self.Q:
             self.check(0.0, i, i_star, it)
@@ -338,18 +429,57 @@ class BatteryModel:
         return v
 
     def derivatives(self, i, i_star):
-        """``(di*/dt in A/s, d(it)/dt in Ah/s)`` = ``((i − i*)/tau, i/3600)``."""
+        """``(di*/dt in A/s, d(it)/dt in Ah/s)`` = ``((i − i*)/tau, i/3600)``.
+
+        Parameters
+        ----------
+        i : float or array_like
+            Battery current (A, + = discharge).
+        i_star : float or array_like
+            Filtered current i* (A).
+
+        Returns
+        -------
+        tuple
+            di*/dt (A/s) and d(it)/dt (Ah/s).
+        """
         return (i - i_star) * self.inv_tau, i / 3600.0
 
 
 def soc(p: BatteryParameters, it: float) -> float:
-    """State of charge ``1 − it/Q`` (eq. 2.53), a fraction; ``it`` a finite number (Ah)."""
+    """State of charge ``1 − it/Q`` (eq. 2.53), a fraction; ``it`` a finite number (Ah).
+
+    Parameters
+    ----------
+    p : BatteryParameters
+        The cell or pack.
+    it : float
+        Extracted charge (Ah).
+
+    Returns
+    -------
+    float
+        SOC (fraction, 1 = full).
+    """
     instance("p", p, BatteryParameters)
     return 1.0 - number("it", it, unit="Ah") / p.Q
 
 
 def it_from_soc(p: BatteryParameters, soc: float) -> float:
-    """Extracted charge ``(1 − SOC) Q`` (Ah) for ``soc`` in [0, 1]."""
+    """Extracted charge ``(1 − SOC) Q`` (Ah) for ``soc`` in [0, 1].
+
+    Parameters
+    ----------
+    p : BatteryParameters
+        The cell or pack.
+    soc : float
+        State of charge (fraction), in [0, 1].
+
+    Returns
+    -------
+    float
+        it (Ah).
+    """
     instance("p", p, BatteryParameters)
     soc = number("soc", soc, 0.0, 1.0)
     return (1.0 - soc) * p.Q
@@ -365,6 +495,20 @@ def discharge_curve(p: BatteryParameters, current: float, n: int = 200) -> pd.Da
     to −∞ as ``it → Q``, so it always reaches 0 before ``it = Q``; the last point is
     that root, within 1e-12 Ah, with its voltage set to 0). ``current`` is finite and
     > 0; ``n`` is an integer in [2, 1e6] (bounded memory).
+
+    Parameters
+    ----------
+    p : BatteryParameters
+        The cell or pack.
+    current : float
+        Discharge current (A), > 0.
+    n : int, optional
+        Number of points, in [2, 1e6].
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``capacity_Ah`` and ``voltage_V``, ``n`` rows.
     """
     import pandas as pd
     from scipy.optimize import brentq

@@ -164,7 +164,18 @@ class FocMachine:
         return i_ds_command(self.lambda_dr_star, self.L_m)
 
     def flux_reference(self, omega_r):
-        """λ_dr* (Wb): ``lambda_dr_star``, weakened above ``omega_base`` with the voltage limit."""
+        """λ_dr* (Wb): ``lambda_dr_star``, weakened above ``omega_base`` with the voltage limit.
+
+        Parameters
+        ----------
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        float or array_like
+            λ_dr* (Wb).
+        """
         if self.voltage_limit:
             return field_weakening_flux(self.lambda_dr_star, self.omega_base, omega_r)
         return self.lambda_dr_star + 0.0 * omega_r
@@ -175,7 +186,22 @@ class FocMachine:
         return self.dq.p
 
     def demand(self, x: FocState, t, omega_r) -> FocDemand:
-        """Currents, commands and the regulator's (unlimited) voltages at ``t``, ``omega_r``."""
+        """Currents, commands and the regulator's (unlimited) voltages at ``t``, ``omega_r``.
+
+        Parameters
+        ----------
+        x : FocState
+            The machine's states.
+        t : float or array_like
+            Time (s).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        FocDemand
+            The demand.
+        """
         dq = self.dq
         F_m = dq.mutual(x.F_qs, x.F_ds, x.F_qr, x.F_dr)
         i_qs, i_ds, i_qr, i_dr = dq.currents(x.F_qs, x.F_ds, x.F_qr, x.F_dr, F_m)
@@ -193,18 +219,65 @@ class FocMachine:
         return FocDemand(F_m, i_qs, i_ds, i_qr, i_dr, w_e, w_cmd, T_star, dx_w, e_q, e_d, v_qs, v_ds, lam_dr)
 
     def applied_voltages(self, d: FocDemand, V_dc):
-        """``(v_qs, v_ds)`` the inverter applies on a DC link at ``V_dc`` (V)."""
+        """``(v_qs, v_ds)`` the inverter applies on a DC link at ``V_dc`` (V).
+
+        Parameters
+        ----------
+        d : FocDemand
+            The demand (:meth:`demand`).
+        V_dc : float or array_like
+            DC-link voltage (V); unused without ``voltage_limit``.
+
+        Returns
+        -------
+        tuple
+            v_qs, v_ds (V).
+        """
         if self.voltage_limit:
             return limit_dq_voltage(d.v_qs_star, d.v_ds_star, voltage_limit(V_dc))
         return d.v_qs_star, d.v_ds_star
 
     def evaluate(self, x: FocState, t, omega_r, V_dc=None) -> tuple[FocState, FocOutputs]:
         """Rates of :class:`FocState` and the outputs at time ``t`` and rotor speed ``omega_r``
-        (``V_dc``, the battery's terminal voltage, is used with ``voltage_limit`` only)."""
+        (``V_dc``, the battery's terminal voltage, is used with ``voltage_limit`` only).
+
+        Parameters
+        ----------
+        x : FocState
+            The machine's states.
+        t : float or array_like
+            Time (s).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+        V_dc : float or array_like, optional
+            DC-link voltage (V).
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`FocState`) and the :class:`FocOutputs`.
+        """
         return self.respond(x, self.demand(x, t, omega_r), omega_r, V_dc)
 
     def respond(self, x: FocState, d: FocDemand, omega_r, V_dc=None) -> tuple[FocState, FocOutputs]:
-        """Rates and outputs for the demand ``d`` with the DC-link voltage ``V_dc``."""
+        """Rates and outputs for the demand ``d`` with the DC-link voltage ``V_dc``.
+
+        Parameters
+        ----------
+        x : FocState
+            The machine's states.
+        d : FocDemand
+            The demand (:meth:`demand`).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+        V_dc : float or array_like, optional
+            DC-link voltage (V).
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`FocState`) and the :class:`FocOutputs`.
+        """
         dq = self.dq
         v_qs, v_ds = self.applied_voltages(d, V_dc)
         if self.voltage_limit:
@@ -231,7 +304,20 @@ class FocMachine:
         return FocState._make((*dF, d.dx_w, dx_q, dx_d)), out
 
     def braking_bound(self, lambda_dr, omega_r):
-        """The bound of :attr:`regen_bound` on the braking torque (N·m, ≥ 0; ``inf``: none)."""
+        """The bound of :attr:`regen_bound` on the braking torque (N·m, ≥ 0; ``inf``: none).
+
+        Parameters
+        ----------
+        lambda_dr : float or array_like
+            Rotor flux linkage (Wb).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        float or array_like
+            The bound (N·m).
+        """
         dq = self.dq
         if self.regen_bound == "omega_e":
             return regenerative_torque_limit(lambda_dr, omega_r, self.P, dq.R_r)
@@ -246,6 +332,24 @@ class FocMachine:
         The limit depends on the voltage, the voltage on the power drawn: a fixed point,
         solved from the voltage without this machine's load by ``iterations`` substitutions
         (each multiplies the error by about ``R i v_ds²/(v_qs V²)``, below 1e-2 here).
+
+        Parameters
+        ----------
+        d : FocDemand
+            This machine's demand.
+        battery : Battery
+            The battery feeding it.
+        x_b : BatteryState
+            The battery's states.
+        other : Load
+            The battery's other loads.
+        iterations : int, optional
+            Number of substitutions.
+
+        Returns
+        -------
+        float or array_like
+            V (V).
         """
         b = battery.model
         V_0 = b.terminal_voltage(0.0, x_b.i_star, x_b.it)
@@ -259,7 +363,18 @@ class FocMachine:
         return V
 
     def magnetic_energy(self, x: FocState):
-        """Stored magnetic energy (J)."""
+        """Stored magnetic energy (J).
+
+        Parameters
+        ----------
+        x : FocState
+            The machine's states.
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         return self.dq.magnetic_energy(x.F_qs, x.F_ds, x.F_qr, x.F_dr)
 
 
@@ -301,7 +416,18 @@ class PluggedMachine:
         return self.dq.p
 
     def currents(self, x: FluxState) -> PlugCurrents:
-        """Torque, copper loss and stator currents from the fluxes (eqs 2.37–2.43)."""
+        """Torque, copper loss and stator currents from the fluxes (eqs 2.37–2.43).
+
+        Parameters
+        ----------
+        x : FluxState
+            The machine's fluxes (V).
+
+        Returns
+        -------
+        PlugCurrents
+            T_e (N·m), p_cu (W), i_qs, i_ds (A) and F_m (V).
+        """
         dq = self.dq
         F_m = dq.mutual(*x)
         i_qs, i_ds, i_qr, i_dr = dq.currents(*x, F_m)
@@ -310,13 +436,41 @@ class PluggedMachine:
         )
 
     def evaluate(self, x: FluxState, c: PlugCurrents, V_supply, omega_r):
-        """Rates of the fluxes and ``(v_qs, P_in)`` for the supply voltage ``V_supply``."""
+        """Rates of the fluxes and ``(v_qs, P_in)`` for the supply voltage ``V_supply``.
+
+        Parameters
+        ----------
+        x : FluxState
+            The machine's fluxes (V).
+        c : PlugCurrents
+            :meth:`currents` of ``x``.
+        V_supply : float or array_like
+            Supply (battery terminal) voltage (V).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`FluxState`, V/s) and ``(v_qs V, P_in W)``.
+        """
         v_qs = self.on * self.k_v * V_supply
         dF = self.dq.flux_derivatives(*x, v_qs, 0.0, self.omega_e, omega_r, F_m=c.F_m)
         return FluxState(*(self.on * d for d in dF)), (v_qs, 1.5 * v_qs * c.i_qs)
 
     def magnetic_energy(self, x: FluxState):
-        """Stored magnetic energy (J)."""
+        """Stored magnetic energy (J).
+
+        Parameters
+        ----------
+        x : FluxState
+            The machine's fluxes (V).
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         return self.dq.magnetic_energy(*x)
 
 
@@ -362,7 +516,22 @@ class PowerCoupling:
     name: ClassVar = "power"
 
     def current(self, b: BatteryModel, V_0, load: Load):
-        """Battery current (A) and the margin (V²)."""
+        """Battery current (A) and the margin (V²).
+
+        Parameters
+        ----------
+        b : hbrake.battery.BatteryModel
+            The battery.
+        V_0 : float or array_like
+            Its open-circuit (zero-current) voltage (V).
+        load : Load
+            What the machines ask of it.
+
+        Returns
+        -------
+        tuple
+            i (A) and the margin (V²).
+        """
         xp = namespace(V_0, *load)
         bq = V_0 - b.R * load.c
         disc = bq * bq - 4.0 * b.R * load.P
@@ -376,7 +545,22 @@ class ThesisCoupling:
     name: ClassVar = "thesis"
 
     def current(self, b: BatteryModel, V_0, load: Load):
-        """Battery current (A) and the margin (always deliverable: ``V_0²``)."""
+        """Battery current (A) and the margin (always deliverable: ``V_0²``).
+
+        Parameters
+        ----------
+        b : hbrake.battery.BatteryModel
+            The battery.
+        V_0 : float or array_like
+            Its open-circuit (zero-current) voltage (V).
+        load : Load
+            What the machines ask of it.
+
+        Returns
+        -------
+        tuple
+            i (A) and the margin (V²).
+        """
         return load.i_thesis, V_0 * V_0
 
 
@@ -396,7 +580,20 @@ class Battery:
     coupling: PowerCoupling | ThesisCoupling
 
     def evaluate(self, x: BatteryState, load: Load) -> tuple[BatteryState, BatteryOutputs]:
-        """Rates of the battery states and its outputs for ``load``."""
+        """Rates of the battery states and its outputs for ``load``.
+
+        Parameters
+        ----------
+        x : BatteryState
+            The battery's states.
+        load : Load
+            What the machines ask of it.
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`BatteryState`) and the :class:`BatteryOutputs`.
+        """
         V_0 = self.model.terminal_voltage(0.0, x.i_star, x.it)
         i, margin = self.coupling.current(self.model, V_0, load)
         rates = BatteryState(*self.model.derivatives(i, x.i_star))
@@ -442,19 +639,53 @@ class VehicleShaft:
 
         Coulomb friction with the road load's smooth sign (:data:`hbrake.vehicle.V_EPS` at the
         vehicle): it vanishes at standstill instead of switching.
+
+        Parameters
+        ----------
+        omega_m : float or array_like
+            Shaft speed (mechanical rad/s).
+
+        Returns
+        -------
+        float or array_like
+            The torque (N·m).
         """
         xp = namespace(omega_m)
         return -self.T_mech * xp.tanh(self.vehicle.r_eff * omega_m / (self.vehicle.g_dr * V_EPS))
 
     def evaluate(self, x: ShaftState, T_e) -> tuple[ShaftState, ShaftOutputs]:
-        """Rates and powers for the sum ``T_e`` of the machine torques (the reserve brake's added)."""
+        """Rates and powers for the sum ``T_e`` of the machine torques (the reserve brake's added).
+
+        Parameters
+        ----------
+        x : ShaftState
+            The shaft's states.
+        T_e : float or array_like
+            Sum of the machine torques (N·m).
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`ShaftState`) and the :class:`ShaftOutputs`.
+        """
         w_m = x.omega_r / self.pole_pairs
         T_b = self.mech_torque(w_m)
         a, P_dl, P_load = shaft_dynamics_with_load(self.vehicle, self.J_motors, T_e + T_b, w_m)
         return ShaftState(self.pole_pairs * a, w_m), ShaftOutputs(P_dl, P_load, -T_b * w_m)
 
     def kinetic_energy(self, x: ShaftState):
-        """Kinetic energy of the rotors and the vehicle (J)."""
+        """Kinetic energy of the rotors and the vehicle (J).
+
+        Parameters
+        ----------
+        x : ShaftState
+            The shaft's states.
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         return kinetic_energy(self.vehicle, self.J_motors, x.omega_r / self.pole_pairs)
 
 
@@ -472,13 +703,37 @@ class LoadShaft:
     pole_pairs: float
 
     def evaluate(self, x: ShaftState, T_e) -> tuple[ShaftState, ShaftOutputs]:
-        """Rates and powers for the sum ``T_e`` of the machine torques."""
+        """Rates and powers for the sum ``T_e`` of the machine torques.
+
+        Parameters
+        ----------
+        x : ShaftState
+            The shaft's states.
+        T_e : float or array_like
+            Sum of the machine torques (N·m).
+
+        Returns
+        -------
+        tuple
+            The rates (a :class:`ShaftState`) and the :class:`ShaftOutputs`.
+        """
         w_m = x.omega_r / self.pole_pairs
         a = (T_e - self.T_L) / self.J_motors
         return ShaftState(self.pole_pairs * a, w_m), ShaftOutputs(0.0 * w_m, self.T_L * w_m, 0.0 * w_m)
 
     def kinetic_energy(self, x: ShaftState):
-        """Kinetic energy of the rotors (J)."""
+        """Kinetic energy of the rotors (J).
+
+        Parameters
+        ----------
+        x : ShaftState
+            The shaft's states.
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         w_m = x.omega_r / self.pole_pairs
         return 0.5 * self.J_motors * w_m * w_m
 

@@ -40,6 +40,18 @@ class CurrentRegulatorGains:
         """Eqs 3.22–3.24: ``s_1 = pi f_1 / 5``, ``K_r = 2 L_T s_1``, ``tau_r = 2 / s_1``.
 
         ``L_T`` and ``f_1`` must be finite positive numbers (:class:`~hbrake.ParameterError` otherwise).
+
+        Parameters
+        ----------
+        L_T : float
+            Transient inductance L_T of eq. 3.15 (H), > 0.
+        f_1 : float
+            Switching frequency f_1 (Hz), > 0.
+
+        Returns
+        -------
+        CurrentRegulatorGains
+            K_r (Ω), tau_r (s) and s_1 (rad/s).
         """
         L_T = positive("L_T", L_T, "H")
         f_1 = positive("f_1", f_1, "Hz")
@@ -97,6 +109,24 @@ class SpeedController:
 
         ``J``, ``bandwidth`` and ``T_max`` must be finite positive numbers, ``P_max`` positive
         (``inf``: no power limit); :class:`~hbrake.ParameterError` otherwise.
+
+        Parameters
+        ----------
+        J : float
+            Inertia at the shaft (kg·m²), > 0.
+        bandwidth : float
+            The double pole w (rad/s), > 0.
+        T_max : float
+            Torque limit (N·m), > 0.
+        P_max : float
+            Power limit (W), > 0 or ``inf``.
+        power_limit_braking : bool, optional
+            Whether ``P_max`` also bounds the braking torque.
+
+        Returns
+        -------
+        SpeedController
+            The controller.
         """
         J = positive("J", J, "kg m^2")
         bandwidth = positive("bandwidth", bandwidth, "rad/s")
@@ -121,6 +151,16 @@ class SpeedController:
 
         Written so that no branch divides by a vanishing number (the compiled path
         differentiates it): the speed is floored at the base speed ``P_max/T_max``.
+
+        Parameters
+        ----------
+        omega_m : float or array_like
+            Mechanical shaft speed (rad/s).
+
+        Returns
+        -------
+        float or array_like
+            The limit (N·m), > 0.
         """
         xp = namespace(omega_m)
         P = xp.minimum(self.P_max, W_UNLIMITED * self.T_max)
@@ -132,6 +172,22 @@ class SpeedController:
         ``brake_limit`` (N·m, ≥ 0) further bounds the braking torque (see
         :func:`regenerative_torque_limit`). The anti-windup is back-calculation:
         ``dx_w/dt = K_i e + K_aw (T* − T_u)``, smooth in the state.
+
+        Parameters
+        ----------
+        omega_cmd : float or array_like
+            Speed command (mechanical rad/s).
+        omega_m : float or array_like
+            Shaft speed (mechanical rad/s).
+        x_w : float or array_like
+            Integrator state (N·m).
+        brake_limit : float or array_like, optional
+            Bound on the braking torque (N·m), ≥ 0.
+
+        Returns
+        -------
+        tuple
+            T* (N·m) and dx_w/dt (N·m/s).
         """
         xp = namespace(omega_cmd, omega_m, x_w, brake_limit)
         e = omega_cmd - omega_m
@@ -150,6 +206,22 @@ def regenerative_torque_limit(lambda_dr, omega_r, P: float, R_r: float):
     ``d lambda_qr/dt = 0``), so ``omega_e >= 0`` while braking means
     ``|T_e| <= 3/2 · P/2 · lambda_dr**2 · omega_r / R_r``: the thesis's condition
     "ensuring that the direction of omega_e is not negative" for regeneration.
+
+    Parameters
+    ----------
+    lambda_dr : float or array_like
+        Rotor flux linkage λ_dr (Wb).
+    omega_r : float or array_like
+        Rotor speed (electrical rad/s).
+    P : float
+        Number of poles.
+    R_r : float
+        Rotor resistance (Ω), > 0.
+
+    Returns
+    -------
+    float or array_like
+        The bound (N·m), ≥ 0.
     """
     if type(R_r) is float and not R_r > 0.0:
         positive("R_r", R_r, "ohm")
@@ -191,6 +263,24 @@ def power_torque_limit(lambda_dr, omega_m, P: float, R_s: float, R_r: float, L_r
     at break-even, ``omega_m / (2 a)`` (continuous), and the scenario hands the stop to the
     reserve brake there (:mod:`hbrake.scenarios`). Derived in
     :func:`hbrake.derivations_braking.power_bound`.
+
+    Parameters
+    ----------
+    lambda_dr : float or array_like
+        Rotor flux linkage λ_dr (Wb), > 0.
+    omega_m : float or array_like
+        Shaft speed (mechanical rad/s).
+    P : float
+        Number of poles.
+    R_s, R_r : float
+        Stator and rotor resistance (Ω).
+    L_r, L_m : float
+        Rotor and magnetising inductance (H).
+
+    Returns
+    -------
+    float or array_like
+        The bound (N·m), ≥ 0.
     """
     xp = namespace(lambda_dr, omega_m)
     a, c = _power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
@@ -203,21 +293,68 @@ def power_torque_limit(lambda_dr, omega_m, P: float, R_s: float, R_r: float, L_r
 
 
 def break_even_speed(lambda_dr, P: float, R_s: float, R_r: float, L_r: float, L_m: float):
-    """Shaft speed (mechanical rad/s) below which no braking torque keeps ``P_in ≤ 0``: ``2 sqrt(a c)``."""
+    """Shaft speed (mechanical rad/s) below which no braking torque keeps ``P_in ≤ 0``: ``2 sqrt(a c)``.
+
+    Parameters
+    ----------
+    lambda_dr : float or array_like
+        Rotor flux linkage λ_dr (Wb), > 0.
+    P : float
+        Number of poles.
+    R_s, R_r : float
+        Stator and rotor resistance (Ω).
+    L_r, L_m : float
+        Rotor and magnetising inductance (H).
+
+    Returns
+    -------
+    float or array_like
+        The speed (mechanical rad/s).
+    """
     xp = namespace(lambda_dr)
     a, c = _power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
     return 2.0 * xp.sqrt(a * c)
 
 
 def i_qs_command(T_e_star, lambda_dr, P: float, L_r: float, L_m: float):
-    """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A); ``lambda_dr`` ≠ 0."""
+    """Eq. 3.7: i_qs* = 4/(3P) · L_r/L_m · T_e*/λ_dr (A); ``lambda_dr`` ≠ 0.
+
+    Parameters
+    ----------
+    T_e_star : float or array_like
+        Torque command T_e* (N·m).
+    lambda_dr : float or array_like
+        Rotor flux linkage λ_dr (Wb), non-zero.
+    P : float
+        Number of poles.
+    L_r, L_m : float
+        Rotor and magnetising inductance (H).
+
+    Returns
+    -------
+    float or array_like
+        i_qs* (A).
+    """
     if type(lambda_dr) is float and lambda_dr == 0.0:
         raise ParameterError("lambda_dr = 0.0 is out of range: the rotor flux must be non-zero")
     return 4.0 / (3.0 * P) * L_r / L_m * T_e_star / lambda_dr
 
 
 def i_ds_command(lambda_dr_star: float, L_m: float) -> float:
-    """Eq. 3.8: i_ds* = λ_dr*/L_m (A)."""
+    """Eq. 3.8: i_ds* = λ_dr*/L_m (A).
+
+    Parameters
+    ----------
+    lambda_dr_star : float
+        Rotor flux command λ_dr* (Wb).
+    L_m : float
+        Magnetising inductance (H).
+
+    Returns
+    -------
+    float
+        i_ds* (A).
+    """
     return lambda_dr_star / L_m
 
 
@@ -235,6 +372,26 @@ def regulator_voltages(
     """Derived eqs 3.9–3.10: PI on the current errors plus decoupling (V).
 
     ``x_q``, ``x_d`` are the integrals of the errors ``e_q``, ``e_d`` (A·s).
+
+    Parameters
+    ----------
+    g : CurrentRegulatorGains
+        The regulator's gains.
+    L_T : float
+        Transient inductance (H).
+    e_q, e_d : float
+        Current errors i* − i (A).
+    x_q, x_d : float
+        Integrals of the errors (A·s).
+    i_qs, i_ds : float
+        Stator dq currents (A).
+    omega_e : float
+        Frame speed (electrical rad/s).
+
+    Returns
+    -------
+    tuple
+        v_qs*, v_ds* (V).
     """
     k = g.K_r / g.tau_r
     return (g.K_r * e_q + k * x_q + omega_e * L_T * i_ds, g.K_r * e_d + k * x_d - omega_e * L_T * i_qs)
@@ -285,7 +442,18 @@ amplitude-invariant transform (eq. 2.22) ``|v_dq|`` is the phase peak, at most `
 
 
 def voltage_limit(V_dc):
-    """Largest ``|v_dq|`` (V) an SVPWM inverter on ``V_dc`` gives in its linear range."""
+    """Largest ``|v_dq|`` (V) an SVPWM inverter on ``V_dc`` gives in its linear range.
+
+    Parameters
+    ----------
+    V_dc : float or array_like
+        DC-link voltage (V).
+
+    Returns
+    -------
+    float or array_like
+        The limit (V, phase peak).
+    """
     return SVPWM_LINEAR * V_dc
 
 
@@ -297,6 +465,18 @@ def limit_dq_voltage(v_qs_star, v_ds_star, V_lim):
     where a bound engages. The square root's argument is floored at ``1e-12 V_lim²`` (it is
     ≥ 0 by construction) so that its derivative stays finite for the compiled Jacobian;
     the floor lets ``|v_dq|`` exceed ``V_lim`` by at most 5e-13 of it.
+
+    Parameters
+    ----------
+    v_qs_star, v_ds_star : float or array_like
+        Voltage commands (V).
+    V_lim : float or array_like
+        The limit (V), > 0.
+
+    Returns
+    -------
+    tuple
+        v_qs, v_ds (V).
     """
     xp = namespace(v_qs_star, v_ds_star, V_lim)
     v_ds = xp.clip(v_ds_star, -V_lim, V_lim)
@@ -310,6 +490,22 @@ def regulator_anti_windup(g: CurrentRegulatorGains, e_q, e_d, v_qs, v_ds, v_qs_s
     The integral path ``(K_r/tau_r) x`` is pulled towards the applied voltage with the
     tracking time ``tau_r``: ``dx/dt = e + (v − v*)/K_r`` (A). Without saturation ``v = v*``
     and it is the plain integral of the error (eqs 3.9–3.10); smooth in the state.
+
+    Parameters
+    ----------
+    g : CurrentRegulatorGains
+        The regulator's gains.
+    e_q, e_d : float or array_like
+        Current errors (A).
+    v_qs, v_ds : float or array_like
+        Applied voltages (V).
+    v_qs_star, v_ds_star : float or array_like
+        Commanded voltages (V).
+
+    Returns
+    -------
+    tuple
+        dx_q/dt, dx_d/dt (A).
     """
     return e_q + (v_qs - v_qs_star) / g.K_r, e_d + (v_ds - v_ds_star) / g.K_r
 
@@ -320,6 +516,24 @@ def steady_state_voltage(omega_e, lambda_dr, i_qs, R_s: float, L_s: float, L_m: 
     ``lambda_qs = L_T i_qs``, ``lambda_ds = (L_s/L_m) lambda_dr`` (``i_dr = 0``), so
     ``v_qs = R_s i_qs + omega_e (L_s/L_m) lambda_dr`` and
     ``v_ds = R_s lambda_dr/L_m − omega_e L_T i_qs`` (derived in :mod:`hbrake.derivations_voltage`).
+
+    Parameters
+    ----------
+    omega_e : float or array_like
+        Frame speed (electrical rad/s).
+    lambda_dr : float or array_like
+        Rotor flux linkage (Wb).
+    i_qs : float or array_like
+        Stator q current (A).
+    R_s : float
+        Stator resistance (Ω).
+    L_s, L_m, L_T : float
+        Stator, magnetising and transient inductance (H).
+
+    Returns
+    -------
+    tuple
+        v_qs, v_ds (V).
     """
     return R_s * i_qs + omega_e * L_s / L_m * lambda_dr, R_s * lambda_dr / L_m - omega_e * L_T * i_qs
 
@@ -331,6 +545,24 @@ def base_speed(V_lim: float, lambda_dr: float, i_qs: float, R_s, L_s, L_m, L_T, 
     ``|v_dq|² = V_lim²`` is a quadratic in ``omega_e``; its larger root, less the slip
     frequency ``R_r L_m i_qs/(L_r lambda_dr)``. :class:`~hbrake.ParameterError` when the
     limit is below the resistive drop (no speed reaches it).
+
+    Parameters
+    ----------
+    V_lim : float
+        Voltage limit (V, phase peak).
+    lambda_dr : float
+        Rotor flux linkage (Wb).
+    i_qs : float
+        Stator q current (A).
+    R_s, R_r : float
+        Stator and rotor resistance (Ω).
+    L_s, L_m, L_T, L_r : float
+        Stator, magnetising, transient and rotor inductance (H).
+
+    Returns
+    -------
+    float
+        The speed (electrical rad/s).
     """
     a, b = L_s / L_m * lambda_dr, L_T * i_qs
     c_q, c_d = R_s * i_qs, R_s * lambda_dr / L_m
@@ -344,7 +576,22 @@ def base_speed(V_lim: float, lambda_dr: float, i_qs: float, R_s, L_s, L_m, L_T, 
 
 def field_weakening_flux(lambda_rated, omega_base, omega_r):
     """Rotor flux reference (Wb): ``lambda_rated`` up to ``omega_base``, then
-    ``lambda_rated omega_base/|omega_r|`` (the back-EMF ``omega lambda`` held constant)."""
+    ``lambda_rated omega_base/|omega_r|`` (the back-EMF ``omega lambda`` held constant).
+
+    Parameters
+    ----------
+    lambda_rated : float or array_like
+        Rated rotor flux (Wb).
+    omega_base : float or array_like
+        Base speed (electrical rad/s), > 0.
+    omega_r : float or array_like
+        Rotor speed (electrical rad/s).
+
+    Returns
+    -------
+    float or array_like
+        λ_dr* (Wb).
+    """
     xp = namespace(lambda_rated, omega_base, omega_r)
     return lambda_rated * omega_base / xp.maximum(xp.abs(omega_r), omega_base)
 
@@ -355,6 +602,20 @@ def field_weakening_base_speed(p, lambda_rated: float, V_dc: float) -> float:
     the SVPWM limit of ``V_dc`` (the pack's nominal voltage), :func:`base_speed`.
 
     ``p`` is the machine (:class:`~hbrake.machine.InductionMachineParameters`).
+
+    Parameters
+    ----------
+    p : hbrake.machine.InductionMachineParameters
+        The machine.
+    lambda_rated : float
+        Rated rotor flux (Wb).
+    V_dc : float
+        DC-link voltage (V).
+
+    Returns
+    -------
+    float
+        omega_base (electrical rad/s).
     """
     i_qs = i_qs_command(p.T_b, lambda_rated, float(p.P), p.L_r, p.L_m)
     return base_speed(voltage_limit(V_dc), lambda_rated, i_qs, p.R_s, p.L_s, p.L_m, p.L_T, p.L_r, p.R_r)

@@ -87,11 +87,33 @@ class Layout:
         return out
 
     def slice(self, part: str) -> slice:
-        """The positions of ``part``'s states."""
+        """The positions of ``part``'s states.
+
+        Parameters
+        ----------
+        part : str
+            One of :data:`PARTS`, present in the drive.
+
+        Returns
+        -------
+        slice
+            Its positions in the state vector.
+        """
         return self.slices[part]
 
     def index(self, name: str) -> int:
-        """The position of the state ``part.state``."""
+        """The position of the state ``part.state``.
+
+        Parameters
+        ----------
+        name : str
+            A state ``part.state``, e.g. ``"main.F_dr"``.
+
+        Returns
+        -------
+        int
+            Its position in the state vector.
+        """
         return self.names.index(name)
 
     @property
@@ -125,7 +147,20 @@ class Drive:
         )
 
     def part_state(self, part: str, y):
-        """``part``'s named state tuple from a state vector (or a states × times array)."""
+        """``part``'s named state tuple from a state vector (or a states × times array).
+
+        Parameters
+        ----------
+        part : str
+            One of :data:`PARTS`, present in the drive.
+        y : array_like
+            A state vector in layout order, or a states × times array.
+
+        Returns
+        -------
+        tuple
+            The part's ``State`` (a ``NamedTuple``) of rows of ``y``.
+        """
         return getattr(self, part).State(*y[self.layout.slices[part]])
 
     @property
@@ -134,18 +169,56 @@ class Drive:
         return np.concatenate([np.asarray(getattr(self, p).ATOL, float) for p, _ in self.layout.parts])
 
     def initial(self, **parts) -> np.ndarray:
-        """State vector from each part's state tuple (absent parts of ``parts``: zeros)."""
+        """State vector from each part's state tuple (absent parts of ``parts``: zeros).
+
+        Parameters
+        ----------
+        **parts
+            A state tuple (or sequence) per part name.
+
+        Returns
+        -------
+        numpy.ndarray
+            The state vector, in layout order.
+        """
         out: list[float] = []
         for p, names in self.layout.parts:
             out.extend(parts[p] if p in parts else (0.0,) * len(names))
         return np.asarray(out, float)
 
     def replace(self, **changes) -> Drive:
-        """The same drive with some parts or settings changed (a phase switch)."""
+        """The same drive with some parts or settings changed (a phase switch).
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`Drive` and their new values.
+
+        Returns
+        -------
+        Drive
+            A new drive.
+        """
         return dataclasses.replace(self, **changes)
 
     def evaluate(self, t, y, outputs: bool = True) -> tuple[list, dict[str, Any]]:
-        """State rates (layout order) and, with ``outputs``, :data:`OUTPUTS` (else ``{}``)."""
+        """State rates (layout order) and, with ``outputs``, :data:`OUTPUTS` (else ``{}``).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time (s).
+        y : array_like
+            A state vector in layout order, or a states × times array.
+        outputs : bool, optional
+            Whether to compute :data:`OUTPUTS`.
+
+        Returns
+        -------
+        tuple
+            The rates in layout order (a list; one CasADi column for CasADi symbols) and the
+        outputs by name.
+        """
         xp = namespace(t, next(iter(y)))
         zero = 0.0 * t
         shaft = self.part_state("shaft", y)
@@ -241,6 +314,20 @@ class Drive:
 
         ``it_low``, ``it_high``: ``0 ≤ it < Q``; ``V_low``, ``V_high``: ``0 ≤ V ≤ 2 E_0``;
         ``deliver``: the demand is deliverable. ``out`` are :meth:`evaluate`'s outputs at ``y``.
+
+        Parameters
+        ----------
+        out : dict
+            :meth:`evaluate`'s outputs at ``y``.
+        y : array_like
+            A state vector in layout order, or a states × times array.
+        n : int
+            The battery, 1 or 2.
+
+        Returns
+        -------
+        dict
+            The margins (–) by name.
         """
         b = getattr(self, f"battery_{n}").model
         it, V = self.part_state(f"battery_{n}", y).it, out[f"v_batt_{n}"]
@@ -253,7 +340,20 @@ class Drive:
         }
 
     def domain_margin(self, t, y):
-        """Smallest of :meth:`battery_margins` over the batteries (< 0: outside the domain)."""
+        """Smallest of :meth:`battery_margins` over the batteries (< 0: outside the domain).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time (s).
+        y : array_like
+            A state vector in layout order, or a states × times array.
+
+        Returns
+        -------
+        float or array_like
+            The smallest margin (–).
+        """
         xp = namespace(t, next(iter(y)))
         _, out = self.evaluate(t, y)
         worst = None
@@ -265,7 +365,18 @@ class Drive:
         return worst
 
     def stored_energies(self, y) -> dict[str, Any]:
-        """Kinetic energy and each machine's magnetic energy (J) of a state."""
+        """Kinetic energy and each machine's magnetic energy (J) of a state.
+
+        Parameters
+        ----------
+        y : array_like
+            A state vector in layout order, or a states × times array.
+
+        Returns
+        -------
+        dict
+            ``kinetic``, ``mag_main``, ``mag_aux`` (J).
+        """
         return {
             "kinetic": self.shaft.kinetic_energy(self.part_state("shaft", y)),
             "mag_main": (

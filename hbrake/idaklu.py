@@ -122,7 +122,13 @@ def check_versions() -> None:
 
 def compiler() -> str | None:
     """The system C compiler (``CC``, else ``cc``), or ``None``: CasADi's virtual machine then
-    evaluates the functions."""
+    evaluates the functions.
+
+    Returns
+    -------
+    str or None
+        The compiler's path.
+    """
     return shutil.which(os.environ.get("CC", "cc"))
 
 

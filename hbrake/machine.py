@@ -102,13 +102,38 @@ class InductionMachineParameters:
         """Load a machine table (``[values]``) from ``path``; ``J`` comes from the register.
 
         Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+
+        Parameters
+        ----------
+        path : pathlib.Path
+            A TOML file with a ``[values]`` table (e.g. ``data/table_ii_50hp.toml``).
+        J : float
+            Rotor inertia (kg·m²), > 0.
+        name : str, optional
+            A label for messages.
+
+        Returns
+        -------
+        InductionMachineParameters
+            The validated parameters.
         """
         J = positive("J", J, "kg m^2")
         values = read_table(path)
         return build(cls, values, f"{path}", extra={"J": J, "name": text("name", name)})
 
     def with_external_rotor_resistance(self, R_ext: float) -> InductionMachineParameters:
-        """The same machine with ``R_ext`` (Ω, referred to the stator) in series with the rotor."""
+        """The same machine with ``R_ext`` (Ω, referred to the stator) in series with the rotor.
+
+        Parameters
+        ----------
+        R_ext : float
+            External rotor resistance (Ω, referred to the stator), ≥ 0.
+
+        Returns
+        -------
+        InductionMachineParameters
+            A copy with ``R_r + R_ext``.
+        """
         R_ext = number("R_ext", R_ext, 0.0, unit="Ω")
         return dataclasses.replace(self, R_r=self.R_r + R_ext)
 
@@ -174,7 +199,13 @@ class InductionMachineParameters:
 
 
 def thesis_table_ii() -> InductionMachineParameters:
-    """The 50-hp main traction motor (Table II), J from the register."""
+    """The 50-hp main traction motor (Table II), J from the register.
+
+    Returns
+    -------
+    InductionMachineParameters
+        ``data/table_ii_50hp.toml`` with ``machine_main.J``.
+    """
     return main_machine("table_ii")
 
 
@@ -205,7 +236,13 @@ def main_machine(parameters: str = "table_ii") -> InductionMachineParameters:
 
 
 def thesis_table_iii() -> InductionMachineParameters:
-    """The 3-hp auxiliary motor (Table III), J from the register."""
+    """The 3-hp auxiliary motor (Table III), J from the register.
+
+    Returns
+    -------
+    InductionMachineParameters
+        ``data/table_iii_3hp.toml`` with ``machine_aux.J``.
+    """
     return InductionMachineParameters.from_toml(
         DATA_DIR / "table_iii_3hp.toml", assumptions.number_value("machine_aux.J"), "3-hp auxiliary motor"
     )
@@ -218,6 +255,16 @@ def K_s(theta: float) -> np.ndarray:
     """Amplitude-invariant abc → qd0 transform of eq. 2.22 for a frame at angle ``theta``.
 
     Rows are (q, d, 0); ``theta = 0`` is the stationary frame (the thesis's αβ0).
+
+    Parameters
+    ----------
+    theta : float
+        Frame angle θ (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The 3 × 3 matrix.
     """
     a = 2.0 * math.pi / 3.0
     return (2.0 / 3.0) * np.array(
@@ -230,7 +277,18 @@ def K_s(theta: float) -> np.ndarray:
 
 
 def K_s_inv(theta: float) -> np.ndarray:
-    """Inverse transform qd0 → abc, eq. 2.23."""
+    """Inverse transform qd0 → abc, eq. 2.23.
+
+    Parameters
+    ----------
+    theta : float
+        Frame angle θ (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The 3 × 3 matrix, the inverse of :func:`K_s`.
+    """
     a = 2.0 * math.pi / 3.0
     return np.array(
         [
@@ -242,7 +300,18 @@ def K_s_inv(theta: float) -> np.ndarray:
 
 
 def rotation(theta: float) -> np.ndarray:
-    """Stationary qd → frame at ``theta`` (the rotation of eq. 2.24, in q-d row order)."""
+    """Stationary qd → frame at ``theta`` (the rotation of eq. 2.24, in q-d row order).
+
+    Parameters
+    ----------
+    theta : float
+        Frame angle θ (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The 2 × 2 rotation matrix.
+    """
     c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
 
@@ -267,17 +336,54 @@ def frame_change(theta_from: float, theta_to: float) -> np.ndarray:
 
 
 def abc_to_qd0(f_abc, theta: float) -> np.ndarray:
-    """``K_s(theta) @ f_abc``; ``f_abc`` may be (3,) or (3, n)."""
+    """``K_s(theta) @ f_abc``; ``f_abc`` may be (3,) or (3, n).
+
+    Parameters
+    ----------
+    f_abc : array_like
+        Phase quantities, shape (3,) or (3, n).
+    theta : float
+        Frame angle θ (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The (q, d, 0) quantities, the shape of ``f_abc``.
+    """
     return K_s(theta) @ np.asarray(f_abc, dtype=float)
 
 
 def qd0_to_abc(f_qd0, theta: float) -> np.ndarray:
-    """``K_s_inv(theta) @ f_qd0``."""
+    """``K_s_inv(theta) @ f_qd0``.
+
+    Parameters
+    ----------
+    f_qd0 : array_like
+        (q, d, 0) quantities, shape (3,) or (3, n).
+    theta : float
+        Frame angle θ (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        The phase quantities, the shape of ``f_qd0``.
+    """
     return K_s_inv(theta) @ np.asarray(f_qd0, dtype=float)
 
 
 def power_qd0(v_qd0, i_qd0) -> float:
-    """Instantaneous power 3/2 (v_q i_q + v_d i_d) + 3 v_0 i_0 (W)."""
+    """Instantaneous power 3/2 (v_q i_q + v_d i_d) + 3 v_0 i_0 (W).
+
+    Parameters
+    ----------
+    v_qd0, i_qd0 : array_like
+        (q, d, 0) voltages (V) and currents (A).
+
+    Returns
+    -------
+    float
+        The power (W).
+    """
     v, i = np.asarray(v_qd0, float), np.asarray(i_qd0, float)
     return 1.5 * (v[0] * i[0] + v[1] * i[1]) + 3.0 * v[2] * i[2]
 
@@ -304,11 +410,33 @@ class DqModel:
         self.k_T = 1.5 * self.pole_pairs / p.omega_b  # eq. 2.31 with psi = F / omega_b
 
     def with_machine(self, p: InductionMachineParameters) -> DqModel:
-        """The same model form on the machine ``p`` (e.g. with an external rotor resistance)."""
+        """The same model form on the machine ``p`` (e.g. with an external rotor resistance).
+
+        Parameters
+        ----------
+        p : InductionMachineParameters
+            The machine.
+
+        Returns
+        -------
+        DqModel
+            A new model.
+        """
         return DqModel(p)
 
     def mutual(self, F_qs, F_ds, F_qr, F_dr):
-        """Magnetising flux linkages per second (F_qm, F_dm), eqs 2.37–2.38."""
+        """Magnetising flux linkages per second (F_qm, F_dm), eqs 2.37–2.38.
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+
+        Returns
+        -------
+        tuple
+            ``(F_qm, F_dm)`` (V).
+        """
         return (
             self.X_ml * (F_qs / self.X_ls + F_qr / self.X_lr),
             self.X_ml * (F_ds / self.X_ls + F_dr / self.X_lr),
@@ -318,6 +446,18 @@ class DqModel:
         """(i_qs, i_ds, i_qr, i_dr) from flux linkages, eqs 2.40–2.43 (corrected: F_dm on d).
 
         ``F_m = (F_qm, F_dm)`` may be passed when already computed.
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+        F_m : tuple, optional
+            ``(F_qm, F_dm)`` (V), :meth:`mutual` of the same states.
+
+        Returns
+        -------
+        tuple
+            ``(i_qs, i_ds, i_qr, i_dr)`` (A).
         """
         F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
         return (
@@ -333,6 +473,26 @@ class DqModel:
         """dF/dt of eqs 2.46–2.49 (derived signs) in a frame rotating at ``omega_e``.
 
         ``F_m = (F_qm, F_dm)`` may be passed when already computed.
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+        v_qs, v_ds : float or array_like
+            Stator dq voltages (V).
+        omega_e : float or array_like
+            Frame speed (electrical rad/s).
+        omega_r : float or array_like
+            Rotor speed (electrical rad/s).
+        v_qr, v_dr : float or array_like, optional
+            Rotor dq voltages (V), referred to the stator.
+        F_m : tuple, optional
+            ``(F_qm, F_dm)`` (V), :meth:`mutual` of the same states.
+
+        Returns
+        -------
+        tuple
+            ``(dF_qs/dt, dF_ds/dt, dF_qr/dt, dF_dr/dt)`` (V/s).
         """
         F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr) if F_m is None else F_m
         w_b, w_sl = self.w_b, omega_e - omega_r
@@ -344,34 +504,119 @@ class DqModel:
         )
 
     def torque(self, F_qs, F_ds, i_qs, i_ds):
-        """Electromagnetic torque 3/2 · P/2 · (ψ_ds i_qs − ψ_qs i_ds) (N·m)."""
+        """Electromagnetic torque 3/2 · P/2 · (ψ_ds i_qs − ψ_qs i_ds) (N·m).
+
+        Parameters
+        ----------
+        F_qs, F_ds : float or array_like
+            Stator flux linkages per second (V).
+        i_qs, i_ds : float or array_like
+            Stator dq currents (A).
+
+        Returns
+        -------
+        float or array_like
+            T_e (N·m).
+        """
         return self.k_T * (F_ds * i_qs - F_qs * i_ds)
 
     def torque_eq_2_32(self, i_qs, i_ds, i_qr, i_dr):
-        """Eq. 2.32: 3/2 · P/2 · L_m (i_qs i_dr − i_ds i_qr) (N·m)."""
+        """Eq. 2.32: 3/2 · P/2 · L_m (i_qs i_dr − i_ds i_qr) (N·m).
+
+        Parameters
+        ----------
+        i_qs, i_ds, i_qr, i_dr : float or array_like
+            Stator and rotor dq currents (A).
+
+        Returns
+        -------
+        float or array_like
+            T_e (N·m).
+        """
         return 1.5 * self.pole_pairs * self.p.L_m * (i_qs * i_dr - i_ds * i_qr)
 
     def torque_eq_2_31(self, F_qs, F_ds, F_qr, F_dr):
-        """Eq. 2.31: 3/2 · P/2 · (ψ_m × i_r) = 3/2 · P/2 · (ψ_qm i_dr − ψ_dm i_qr) (N·m)."""
+        """Eq. 2.31: 3/2 · P/2 · (ψ_m × i_r) = 3/2 · P/2 · (ψ_qm i_dr − ψ_dm i_qr) (N·m).
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+
+        Returns
+        -------
+        float or array_like
+            T_e (N·m).
+        """
         F_qm, F_dm = self.mutual(F_qs, F_ds, F_qr, F_dr)
         _, _, i_qr, i_dr = self.currents(F_qs, F_ds, F_qr, F_dr)
         return self.k_T * (F_qm * i_dr - F_dm * i_qr)
 
     def copper_loss(self, i_qs, i_ds, i_qr, i_dr):
-        """Stator + rotor copper loss 3/2 (R_s ``|i_s|²`` + R_r ``|i_r|²``) (W)."""
+        """Stator + rotor copper loss 3/2 (R_s ``|i_s|²`` + R_r ``|i_r|²``) (W).
+
+        Parameters
+        ----------
+        i_qs, i_ds, i_qr, i_dr : float or array_like
+            Stator and rotor dq currents (A).
+
+        Returns
+        -------
+        float or array_like
+            The loss (W).
+        """
         return 1.5 * (self.R_s * (i_qs * i_qs + i_ds * i_ds) + self.R_r * (i_qr * i_qr + i_dr * i_dr))
 
     def magnetic_energy(self, F_qs, F_ds, F_qr, F_dr):
-        """Stored magnetic energy 3/2 · ½ Σ ψ i (J)."""
+        """Stored magnetic energy 3/2 · ½ Σ ψ i (J).
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         i_qs, i_ds, i_qr, i_dr = self.currents(F_qs, F_ds, F_qr, F_dr)
         return 0.75 / self.w_b * (F_qs * i_qs + F_ds * i_ds + F_qr * i_qr + F_dr * i_dr)
 
     def speed_derivative(self, T_e, T_L, J):
-        """dω_r/dt of eq. 2.50 (electrical rad/s²)."""
+        """dω_r/dt of eq. 2.50 (electrical rad/s²).
+
+        Parameters
+        ----------
+        T_e : float or array_like
+            Electromagnetic torque (N·m).
+        T_L : float or array_like
+            Load torque (N·m).
+        J : float
+            Inertia (kg·m²).
+
+        Returns
+        -------
+        float or array_like
+            dω_r/dt (electrical rad/s²).
+        """
         return self.pole_pairs / J * (T_e - T_L)
 
     def state_matrix(self, omega_e: float, omega_r: float):
-        """(A, B) with dF/dt = A F + B [v_qs, v_ds] at fixed speeds (eq. 2.44)."""
+        """(A, B) with dF/dt = A F + B [v_qs, v_ds] at fixed speeds (eq. 2.44).
+
+        Parameters
+        ----------
+        omega_e : float
+            Frame speed (electrical rad/s).
+        omega_r : float
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            A (4 × 4, 1/s) and B (4 × 2, rad/s).
+        """
         w_b, X_ml, a_s, a_r = self.w_b, self.X_ml, self.a_s, self.a_r
         ks, kr = X_ml / self.X_ls, X_ml / self.X_lr
         w_sl = omega_e - omega_r
@@ -391,6 +636,20 @@ class DqModel:
 
         The inputs must be finite numbers; a singular system or a non-finite solution raises
         :class:`~hbrake.ParameterError`.
+
+        Parameters
+        ----------
+        v_qs, v_ds : float
+            Stator dq voltages (V).
+        omega_e : float
+            Frame speed (electrical rad/s).
+        omega_r : float
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(F_qs, F_ds, F_qr, F_dr)`` (V).
         """
         v_qs, v_ds = number("v_qs", v_qs, unit="V"), number("v_ds", v_ds, unit="V")
         omega_e = number("omega_e", omega_e, unit="rad/s")
@@ -460,7 +719,18 @@ class MagnetisingCurve:
         object.__setattr__(self, "b", number("b", self.b, 2.0, 12.0))
 
     def current_pu(self, psi_pu):
-        """Magnetising current ``i_m L_m / ψ_base`` at the per-unit flux ``psi_pu`` (NumPy)."""
+        """Magnetising current ``i_m L_m / ψ_base`` at the per-unit flux ``psi_pu`` (NumPy).
+
+        Parameters
+        ----------
+        psi_pu : array_like
+            Magnetising flux linkage (pu of ψ_base).
+
+        Returns
+        -------
+        numpy.ndarray
+            The current (pu), the shape of ``psi_pu``.
+        """
         psi = np.asarray(psi_pu, float)
         return psi * (1.0 + self.a * np.abs(psi) ** self.b)
 
@@ -494,31 +764,86 @@ class SaturableDqModel(DqModel):
         return MagnetisingCurve(self.a, self.b)
 
     def with_machine(self, p: InductionMachineParameters) -> SaturableDqModel:
-        """The same curve on the machine ``p`` (e.g. with an external rotor resistance)."""
+        """The same curve on the machine ``p`` (e.g. with an external rotor resistance).
+
+        Parameters
+        ----------
+        p : InductionMachineParameters
+            The machine.
+
+        Returns
+        -------
+        SaturableDqModel
+            A new model.
+        """
         return SaturableDqModel(p, self.curve)
 
     def mutual(self, F_qs, F_ds, F_qr, F_dr):
-        """Magnetising flux linkages per second (F_qm, F_dm) on the saturable curve."""
+        """Magnetising flux linkages per second (F_qm, F_dm) on the saturable curve.
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+
+        Returns
+        -------
+        tuple
+            ``(F_qm, F_dm)`` (V).
+        """
         F_qm, F_dm = DqModel.mutual(self, F_qs, F_ds, F_qr, F_dr)
         u2 = (F_qm * F_qm + F_dm * F_dm) / (self.F_base * self.F_base)
         x = saturation_factor(self.k_sat * u2 ** (0.5 * self.b), self.b)
         return x * F_qm, x * F_dm
 
     def magnetising_energy(self, F_qm, F_dm):
-        """``3/2 ∫_0^m i_m(μ) dμ`` of the magnetising branch (J), ``m = |ψ_m|``."""
+        """``3/2 ∫_0^m i_m(μ) dμ`` of the magnetising branch (J), ``m = |ψ_m|``.
+
+        Parameters
+        ----------
+        F_qm, F_dm : float or array_like
+            Magnetising flux linkages per second (V).
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         m2 = F_qm * F_qm + F_dm * F_dm
         u = (m2 / (self.F_base * self.F_base)) ** (0.5 * self.b)
         return 1.5 / (self.w_b * self.X_m) * m2 * (0.5 + self.a * u / (self.b + 2.0))
 
     def magnetic_energy(self, F_qs, F_ds, F_qr, F_dr):
-        """Stored magnetic energy 3/2 (½ L_ls ``|i_s|²`` + ½ L_lr ``|i_r|²`` + ∫ i_m dψ_m) (J)."""
+        """Stored magnetic energy 3/2 (½ L_ls ``|i_s|²`` + ½ L_lr ``|i_r|²`` + ∫ i_m dψ_m) (J).
+
+        Parameters
+        ----------
+        F_qs, F_ds, F_qr, F_dr : float or array_like
+            Flux linkages per second (V), eqs 2.33–2.36.
+
+        Returns
+        -------
+        float or array_like
+            The energy (J).
+        """
         F_m = self.mutual(F_qs, F_ds, F_qr, F_dr)
         i_qs, i_ds, i_qr, i_dr = self.currents(F_qs, F_ds, F_qr, F_dr, F_m)
         leak = self.X_ls * (i_qs * i_qs + i_ds * i_ds) + self.X_lr * (i_qr * i_qr + i_dr * i_dr)
         return 0.75 / self.w_b * leak + self.magnetising_energy(*F_m)
 
     def torque_eq_2_32(self, i_qs, i_ds, i_qr, i_dr):
-        """Not defined with saturation (eq. 2.32 has a constant L_m): use ``torque()``."""
+        """Not defined with saturation (eq. 2.32 has a constant L_m): use ``torque()``.
+
+        Parameters
+        ----------
+        i_qs, i_ds, i_qr, i_dr : float or array_like
+            Stator and rotor dq currents (A).
+
+        Raises
+        ------
+        NotImplementedError
+            Always.
+        """
         raise NotImplementedError("eq. 2.32 assumes a linear L_m; use torque()")
 
     def steady_state(self, v_qs: float, v_ds: float, omega_e: float, omega_r: float) -> np.ndarray:
@@ -527,6 +852,20 @@ class SaturableDqModel(DqModel):
         At a steady state ``|ψ_m|`` is constant, so the machine is the linear one with the
         secant inductance ``L_m / (1 + a u^b)`` at ``u = |ψ_m|/ψ_base``; ``u`` is the root of
         ``u = |ψ_m(u)|/ψ_base`` (Brent's method: the right side falls with ``u``).
+
+        Parameters
+        ----------
+        v_qs, v_ds : float
+            Stator dq voltages (V).
+        omega_e : float
+            Frame speed (electrical rad/s).
+        omega_r : float
+            Rotor speed (electrical rad/s).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(F_qs, F_ds, F_qr, F_dr)`` (V).
         """
         from scipy.optimize import brentq
 
@@ -549,7 +888,20 @@ class SaturableDqModel(DqModel):
 
 
 def dq_model(p: InductionMachineParameters, curve: MagnetisingCurve | None = None) -> DqModel:
-    """The dq model of ``p``: linear, or saturable on ``curve``."""
+    """The dq model of ``p``: linear, or saturable on ``curve``.
+
+    Parameters
+    ----------
+    p : InductionMachineParameters
+        The machine.
+    curve : MagnetisingCurve, optional
+        The magnetising curve (``None``: linear).
+
+    Returns
+    -------
+    DqModel
+        A :class:`DqModel` or a :class:`SaturableDqModel`.
+    """
     return DqModel(p) if curve is None else SaturableDqModel(p, curve)
 
 
@@ -572,6 +924,20 @@ def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) ->
     """Eq. 2.20: approximate-circuit torque (N·m) for phase rms voltage ``V1`` at rated frequency.
 
     ``V1 ≥ 0`` and ``s ≠ 0`` finite; a result that overflows raises :class:`~hbrake.ParameterError`.
+
+    Parameters
+    ----------
+    p : InductionMachineParameters
+        The machine.
+    V1 : float
+        Phase rms voltage (V), ≥ 0.
+    s : float
+        Slip (–), non-zero.
+
+    Returns
+    -------
+    float
+        The torque (N·m).
     """
     V1, s = _circuit_inputs(p, V1, s)
     w_s = p.omega_sync_mech
@@ -582,7 +948,22 @@ def torque_approx_circuit(p: InductionMachineParameters, V1: float, s: float) ->
 
 
 def power_approx_circuit(p: InductionMachineParameters, V1: float, s: float) -> float:
-    """Eq. 2.19: approximate-circuit mechanical power (W)."""
+    """Eq. 2.19: approximate-circuit mechanical power (W).
+
+    Parameters
+    ----------
+    p : InductionMachineParameters
+        The machine.
+    V1 : float
+        Phase rms voltage (V), ≥ 0.
+    s : float
+        Slip (–), non-zero.
+
+    Returns
+    -------
+    float
+        The mechanical power (W).
+    """
     V1, s = _circuit_inputs(p, V1, s)
     return finite_result(
         f"V1 = {V1!r}, s = {s!r}",
@@ -596,6 +977,22 @@ def exact_circuit(p: InductionMachineParameters, V1: float, s: float, f: float |
     ``V1`` is the phase rms voltage at frequency ``f`` (default ``f_b``, finite and > 0:
     at ``f = 0`` the synchronous speed and the torque are undefined); returns
     ``(torque N·m, stator current phasor A rms, rotor current phasor A rms)``.
+
+    Parameters
+    ----------
+    p : InductionMachineParameters
+        The machine.
+    V1 : float
+        Phase rms voltage (V), ≥ 0.
+    s : float
+        Slip (–), non-zero.
+    f : float, optional
+        Supply frequency (Hz), > 0; default ``f_b``.
+
+    Returns
+    -------
+    tuple
+        Torque (N·m), stator and rotor current phasors (complex, A rms).
     """
     V1, s = _circuit_inputs(p, V1, s)
     f = p.f_b if f is None else positive("f", f, "Hz")
@@ -663,6 +1060,32 @@ def simulate_fixed_supply(
     ``(F_qs, F_ds, F_qr, F_dr, omega_r, E_in, E_cu)``: the last two integrate the electrical
     input energy 3/2 (v_qs i_qs + v_ds i_ds) and the copper losses (J), for the energy check.
     Returns scipy's ``OdeResult`` (dense output on).
+
+    Parameters
+    ----------
+    p : InductionMachineParameters
+        The machine.
+    v_qs, v_ds : float
+        Stator dq voltages (V).
+    omega_e : float
+        Frame speed (electrical rad/s).
+    t_end : float
+        End time (s), in (0, 3600].
+    T_L : float, optional
+        Load torque (N·m).
+    locked_omega_r : float, optional
+        Hold the rotor at this electrical speed (rad/s).
+    y0 : array_like, optional
+        Initial state (7 values); default zero fluxes and energies at ``locked_omega_r`` or 0.
+    rtol, atol : float, optional
+        Tolerances of scipy's DOP853.
+    max_step : float, optional
+        Largest step (s).
+
+    Returns
+    -------
+    scipy.integrate.OdeResult
+        The solution, dense output on; a failure raises :class:`~hbrake.drive.SimulationError`.
     """
     t_end = number("t_end", t_end, 0.0, 3600.0, low_open=True, unit="s")
     from scipy.integrate import solve_ivp

@@ -99,11 +99,35 @@ class RunView:
         return strictly if len(strictly) else pre
 
     def state(self, y: np.ndarray, name: str) -> float:
-        """The state ``part.name`` of ``y``."""
+        """The state ``part.name`` of ``y``.
+
+        Parameters
+        ----------
+        y : numpy.ndarray
+            A state vector of :attr:`drive`'s layout.
+        name : str
+            The state ``part.name``, e.g. ``"battery_1.it"``.
+
+        Returns
+        -------
+        float
+            Its value (the state's unit).
+        """
         return float(y[self.drive.layout.index(name)])
 
     def change(self, name: str) -> float:
-        """Change of the state ``part.name`` from the brake to the stop."""
+        """Change of the state ``part.name`` from the brake to the stop.
+
+        Parameters
+        ----------
+        name : str
+            The state ``part.name``, e.g. ``"ledger.E_batt_1"``.
+
+        Returns
+        -------
+        float
+            ``y_stop − y_brake`` of that state (the state's unit).
+        """
         return self.state(self.y_stop, name) - self.state(self.y_brake, name)
 
     @property
@@ -439,18 +463,46 @@ BY_NAME = {m.name: m for m in REGISTRY}
 
 
 def names(group: str = "braking") -> tuple[str, ...]:
-    """Metric names of ``group`` (``braking`` or ``free_acceleration``)."""
+    """Metric names of ``group`` (``braking`` or ``free_acceleration``).
+
+    Parameters
+    ----------
+    group : str, optional
+        ``braking`` or ``free_acceleration``.
+
+    Returns
+    -------
+    tuple of str
+        In registry order.
+    """
     return tuple(m.name for m in REGISTRY if m.group == group)
 
 
 def result_names() -> tuple[str, ...]:
     """Names of the braking metrics of kind ``result`` (those the paths and runs are compared
-    on; not the ``numerics``)."""
+    on; not the ``numerics``).
+
+    Returns
+    -------
+    tuple of str
+        In registry order.
+    """
     return tuple(m.name for m in REGISTRY if m.fn is not None and m.kind == "result")
 
 
 def compute(view: RunView) -> dict[str, float | int]:
-    """Every braking metric of a run."""
+    """Every braking metric of a run.
+
+    Parameters
+    ----------
+    view : RunView
+        The run.
+
+    Returns
+    -------
+    dict
+        Metric name to value (NaN where the metric does not apply); units in :data:`REGISTRY`.
+    """
     out: dict[str, float | int] = {}
     for m in REGISTRY:
         if m.fn is not None:
@@ -559,7 +611,13 @@ def precision_table(spread_dir) -> pd.DataFrame:
 
 
 def table() -> pd.DataFrame:
-    """The registry as a table (for the book)."""
+    """The registry as a table (for the book).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per metric: name, unit, meaning, sign, group, kind, when missing, precision shown.
+    """
     import pandas as pd
 
     return pd.DataFrame(

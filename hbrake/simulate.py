@@ -365,7 +365,20 @@ def _instant(phase: Phase, drive: Drive, y, t0: float, t1: float, fired: str | N
 
 
 def state_text(drive: Drive, y) -> str:
-    """A few key states for an error message."""
+    """A few key states for an error message.
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The drive whose layout names the states.
+    y : array_like
+        One state vector.
+
+    Returns
+    -------
+    str
+        ``name = value`` of the shaft speed, the main rotor flux, the auxiliary stator flux and battery 1's states, where present.
+    """
     names = ("shaft.omega_r", "main.F_dr", "aux.F_qs", "battery_1.it", "battery_1.i_star")
     lay = drive.layout
     return ", ".join(f"{n} = {y[lay.index(n)]:.6g}" for n in names if n in lay.names)
@@ -398,6 +411,22 @@ def check_domain(drive: Drive, t: np.ndarray, y: np.ndarray, on_boundary: bool =
     within :data:`BOUNDARY` of a limit counts as outside, and if none is, the limit nearest
     at the last state is the one left (the event fires where the traced margin stops being
     finite, which on some BLAS kernels precedes the NumPy margin's zero by ~1e-6).
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The drive of the segment.
+    t : numpy.ndarray
+        Accepted step times (s).
+    y : numpy.ndarray
+        States at those steps (states × steps).
+    on_boundary : bool, optional
+        The integration stopped on the domain event.
+
+    Raises
+    ------
+    hbrake.drive.SimulationError
+        At the first step outside, naming the battery, the limit and the time.
     """
     _, out = drive.evaluate(t, y)
     threshold = BOUNDARY if on_boundary else 0.0
@@ -469,7 +498,29 @@ def simulate(
     rtol: float,
     engine: str = "scipy",
 ) -> list[Segment]:
-    """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``."""
+    """Run ``phases`` from ``y0`` at t = 0; returns the segments, the last ended by ``None``.
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The drive of the first phase.
+    y0 : array_like
+        State at t = 0, in the drive's layout order.
+    phases : sequence of Phase
+        The scenario's phases; the first is run first, the others by name from ``Phase.then``.
+    kinks : sequence of float
+        Times (s) where the right-hand side has a kink (the speed command's breakpoints); a
+        segment ends at each.
+    rtol : float
+        Relative tolerance of the engine.
+    engine : str, optional
+        One of :data:`ENGINES`.
+
+    Returns
+    -------
+    list of Segment
+        The integrated segments in time order.
+    """
     by_name = {p.name: p for p in phases}
     phase, entering = phases[0], True
     t, y = 0.0, np.asarray(y0, float)

@@ -108,6 +108,16 @@ class VehicleParameters:
         """Load Table I (``[values]``) from ``path``; ``rho`` and ``g`` may be given there too.
 
         Any bad key or value raises :class:`~hbrake._validate.DataFileError` naming the file.
+
+        Parameters
+        ----------
+        path : pathlib.Path
+            A TOML file with a ``[values]`` table (e.g. ``data/table_i_vehicle.toml``).
+
+        Returns
+        -------
+        VehicleParameters
+            The validated parameters.
         """
         return build(cls, dict(read_table(path)), f"{path}")
 
@@ -138,7 +148,13 @@ class VehicleParameters:
 
 
 def thesis_table_i() -> VehicleParameters:
-    """The vehicle of Table I (Appendix 2)."""
+    """The vehicle of Table I (Appendix 2).
+
+    Returns
+    -------
+    VehicleParameters
+        Read from ``data/table_i_vehicle.toml``.
+    """
     return VehicleParameters.from_toml(DATA_DIR / "table_i_vehicle.toml")
 
 
@@ -149,28 +165,98 @@ def F_aero(p: VehicleParameters, V_x: float, V_wind: float = 0.0) -> float:
     """Aerodynamic drag ρ C_d A_f / 2 (V_x + V_wind)², eq. 2.4 (N); ``V_wind`` > 0 is head wind.
 
     As printed (a square): valid while V_x + V_wind ≥ 0.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float
+        Vehicle speed (m/s).
+    V_wind : float, optional
+        Wind speed against the vehicle (m/s).
+
+    Returns
+    -------
+    float
+        The drag force (N).
     """
     v = V_x + V_wind
     return p.k_aero * v * v
 
 
 def F_roll(p: VehicleParameters, alpha: float = 0.0) -> float:
-    """Rolling resistance f_r m_v g cos α, eq. 2.5 (N); ``alpha`` is the road grade (rad)."""
+    """Rolling resistance f_r m_v g cos α, eq. 2.5 (N); ``alpha`` is the road grade (rad).
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    alpha : float, optional
+        Road grade α (rad).
+
+    Returns
+    -------
+    float
+        The rolling resistance (N).
+    """
     return p.f_r * p.m_v * p.g * math.cos(alpha)
 
 
 def F_gravity(p: VehicleParameters, alpha: float) -> float:
-    """Grade force m_v g sin α (N), the last term of eq. 2.6; uphill ``alpha`` > 0."""
+    """Grade force m_v g sin α (N), the last term of eq. 2.6; uphill ``alpha`` > 0.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    alpha : float
+        Road grade α (rad).
+
+    Returns
+    -------
+    float
+        The grade force (N).
+    """
     return p.m_v * p.g * math.sin(alpha)
 
 
 def F_x_friction(p: VehicleParameters, s_x: float, alpha: float = 0.0) -> float:
-    """Longitudinal tyre force μ_s0 s_x m_v g cos α, eq. 2.2 (N)."""
+    """Longitudinal tyre force μ_s0 s_x m_v g cos α, eq. 2.2 (N).
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    s_x : float
+        Tyre slip (–), eq. 2.3.
+    alpha : float, optional
+        Road grade α (rad).
+
+    Returns
+    -------
+    float
+        The tyre force F_x (N).
+    """
     return p.mu_s0 * s_x * p.m_v * p.g * math.cos(alpha)
 
 
 def slip(r_w: float, omega_w: float, V_x: float) -> float:
-    """Tyre slip (r_w ω_w − V_x) / (r_w ω_w), eq. 2.3 (–)."""
+    """Tyre slip (r_w ω_w − V_x) / (r_w ω_w), eq. 2.3 (–).
+
+    Parameters
+    ----------
+    r_w : float
+        Tyre radius (m).
+    omega_w : float
+        Wheel speed ω_w (rad/s), non-zero.
+    V_x : float
+        Vehicle speed (m/s).
+
+    Returns
+    -------
+    float
+        The slip s_x (–).
+    """
     u = r_w * omega_w
     if u == 0.0:
         raise ParameterError("omega_w = 0 is out of range: slip of eq. 2.3 is undefined at r_w * omega_w = 0")
@@ -184,6 +270,24 @@ def dVx_dt(
 
     (F_x − F_aero − F_roll − F_gravity) / m_v with F_x from eqs 2.2–2.3: eq. 2.1 divided
     by m_v.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float
+        Vehicle speed (m/s).
+    omega_w : float
+        Wheel speed ω_w (rad/s), non-zero.
+    alpha : float, optional
+        Road grade α (rad).
+    V_wind : float, optional
+        Head wind (m/s).
+
+    Returns
+    -------
+    float
+        dV_x/dt (m/s²).
     """
     F_x = F_x_friction(p, slip(p.r_w, omega_w, V_x), alpha)
     return (F_x - F_aero(p, V_x, V_wind) - F_roll(p, alpha) - F_gravity(p, alpha)) / p.m_v
@@ -196,6 +300,18 @@ def vehicle_speed(p: VehicleParameters, omega_m: float) -> float:
     """V_x = r_w (1 − s_x) ω_m / g_dr, eq. 2.9 (m/s), ``omega_m`` mechanical (rad/s), finite.
 
     ``omega_m`` may be a NumPy array (every element finite).
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    omega_m : float or numpy.ndarray
+        Mechanical motor-shaft speed ω_m (rad/s).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        V_x (m/s), the shape of ``omega_m``.
     """
     if isinstance(omega_m, np.ndarray):
         if not np.all(np.isfinite(omega_m)):
@@ -209,12 +325,38 @@ def vehicle_speed(p: VehicleParameters, omega_m: float) -> float:
 
 
 def traction_power(p: VehicleParameters, T_e: float, omega_m: float) -> float:
-    """P_x = T_e ω_m η_dr (1 − s_x), eq. 2.12 (W), motoring."""
+    """P_x = T_e ω_m η_dr (1 − s_x), eq. 2.12 (W), motoring.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    T_e : float
+        Motor torque (N·m).
+    omega_m : float
+        Mechanical motor-shaft speed (rad/s).
+
+    Returns
+    -------
+    float
+        P_x (W).
+    """
     return T_e * omega_m * p.eta_dr * (1.0 - p.s_x)
 
 
 def drive_line_efficiency(p: VehicleParameters) -> float:
-    """η_f = P_x / P_e = η_dr (1 − s_x), eq. 2.14 (–)."""
+    """η_f = P_x / P_e = η_dr (1 − s_x), eq. 2.14 (–).
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+
+    Returns
+    -------
+    float
+        η_f (–).
+    """
     return p.eta_dr * (1.0 - p.s_x)
 
 
@@ -224,6 +366,18 @@ def tractive_effort_max(p: VehicleParameters, omega_m: float) -> float:
     Constant torque T_m g_dr η_dr / r_w up to the base speed, constant power
     P_m η_f / V_x above it (V_x from eq. 2.9). The two branches meet at ω_b: there
     P_m η_f / V_x = T_m ω_b η_dr (1 − s_x) g_dr / (r_w (1 − s_x) ω_b) = T_m g_dr η_dr / r_w.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    omega_m : float
+        Mechanical motor-shaft speed (rad/s), ≥ 0.
+
+    Returns
+    -------
+    float
+        The maximum tractive effort (N).
     """
     omega_m = number("omega_m", omega_m, 0.0, unit="rad/s")
     if omega_m <= p.omega_b_mech:
@@ -232,13 +386,43 @@ def tractive_effort_max(p: VehicleParameters, omega_m: float) -> float:
 
 
 def accel_constant_torque(p: VehicleParameters, V_x: float, T_e: float | None = None) -> float:
-    """Maximum acceleration in the constant-torque region, eq. 2.16 (m/s²); T_e defaults to T_m."""
+    """Maximum acceleration in the constant-torque region, eq. 2.16 (m/s²); T_e defaults to T_m.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float
+        Vehicle speed (m/s).
+    T_e : float, optional
+        Motor torque (N·m); default T_m.
+
+    Returns
+    -------
+    float
+        dV_x/dt (m/s²).
+    """
     T = p.T_m if T_e is None else T_e
     return (T * p.g_dr * p.eta_dr / p.r_w - p.F_roll_flat - p.k_aero * V_x * V_x) / p.m_v
 
 
 def accel_constant_power(p: VehicleParameters, V_x: float, P_e: float | None = None) -> float:
-    """Maximum acceleration in the constant-power region, eq. 2.17 (m/s²); P_e defaults to P_m."""
+    """Maximum acceleration in the constant-power region, eq. 2.17 (m/s²); P_e defaults to P_m.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float
+        Vehicle speed (m/s), > 0.
+    P_e : float, optional
+        Motor power (W); default P_m.
+
+    Returns
+    -------
+    float
+        dV_x/dt (m/s²).
+    """
     P = p.P_m if P_e is None else P_e
     return (P * drive_line_efficiency(p) / V_x - p.F_roll_flat - p.k_aero * V_x * V_x) / p.m_v
 
@@ -250,6 +434,20 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
     standstill, odd in ``V_x``. ``smooth=False`` is eq. 2.18 as printed (for V_x > 0).
     ``V_x`` must be a finite number whose load is finite (checked at no cost for floats: this
     is on the simulation's right-hand side); NumPy arrays and CasADi symbols are the caller's to check.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float, numpy.ndarray or casadi.SX
+        Vehicle speed (m/s).
+    smooth : bool, optional
+        Multiply by ``tanh(V_x / V_EPS)`` (default) or not.
+
+    Returns
+    -------
+    float, numpy.ndarray or casadi.SX
+        F_L (N), of the type of ``V_x``.
     """
     if not (type(V_x) is float or isinstance(V_x, np.ndarray) or traced(V_x)):
         instance("p", p, VehicleParameters)
@@ -263,7 +461,20 @@ def road_load_force(p: VehicleParameters, V_x: float, smooth: bool = True) -> fl
 
 
 def road_load_torque_wheel(p: VehicleParameters, V_x: float) -> float:
-    """Road-load torque at the wheel T_Lw = r_eff F_L(V_x) (N·m), smooth road load."""
+    """Road-load torque at the wheel T_Lw = r_eff F_L(V_x) (N·m), smooth road load.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    V_x : float
+        Vehicle speed (m/s).
+
+    Returns
+    -------
+    float
+        T_Lw (N·m).
+    """
     return p.r_eff * road_load_force(p, V_x)
 
 
@@ -271,6 +482,22 @@ def shaft_dynamics(p: VehicleParameters, J_motor: float, T_e: float, omega_m: fl
     """Motor-shaft acceleration and drive-line loss: ``(domega_m_dt rad/s², P_loss W)``.
 
     See :func:`shaft_dynamics_with_load`, which also returns the road-load power.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    J_motor : float
+        Inertia on the motor side of the gear (kg·m²), ≥ 0.
+    T_e : float
+        Sum of the motor torques (N·m).
+    omega_m : float
+        Mechanical motor-shaft speed (rad/s).
+
+    Returns
+    -------
+    tuple of float
+        dω_m/dt (rad/s²) and the drive-line loss (W).
     """
     return shaft_dynamics_with_load(p, J_motor, T_e, omega_m)[:2]
 
@@ -310,6 +537,23 @@ def shaft_dynamics_with_load(
     gear friction): end the simulation or switch by an event at standstill.
 
     Energy: ``T_e ω_m = d/dt(1/2 (J_motor + J_w') ω_m²) + F_L V_x + P_loss`` exactly.
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    J_motor : float
+        Inertia on the motor side of the gear (kg·m²), ≥ 0.
+    T_e : float or array_like
+        Sum of the motor torques (N·m).
+    omega_m : float or array_like
+        Mechanical motor-shaft speed (rad/s).
+
+    Returns
+    -------
+    tuple
+        dω_m/dt (rad/s²), the drive-line loss (W) and the road-load power F_L V_x (W), in the
+        array namespace of the arguments (:func:`hbrake.xp.namespace`).
     """
     xp = namespace(J_motor, T_e, omega_m)
     if isinstance(J_motor, int | float) and J_motor < 0.0:  # a parameter (arrays: the caller's)
@@ -327,5 +571,20 @@ def shaft_dynamics_with_load(
 
 
 def kinetic_energy(p: VehicleParameters, J_motor: float, omega_m: float) -> float:
-    """Kinetic energy of the rotors and the vehicle, 1/2 (J_motor + J_shaft) ω_m² (J)."""
+    """Kinetic energy of the rotors and the vehicle, 1/2 (J_motor + J_shaft) ω_m² (J).
+
+    Parameters
+    ----------
+    p : VehicleParameters
+        The vehicle (Table I).
+    J_motor : float
+        Inertia on the motor side of the gear (kg·m²).
+    omega_m : float
+        Mechanical motor-shaft speed (rad/s).
+
+    Returns
+    -------
+    float
+        The kinetic energy (J).
+    """
     return 0.5 * (J_motor + p.J_shaft) * omega_m * omega_m
