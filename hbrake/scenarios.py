@@ -74,7 +74,18 @@ transient in hybrid; 120 Hz and more in plug)."""
 
 
 def entries(scenario: str) -> dict:
-    """Every input of ``scenario`` that ``--set`` can override, keyed ``SECTION.KEY``."""
+    """Every input of ``scenario`` that ``--set`` can override, keyed ``SECTION.KEY``.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+
+    Returns
+    -------
+    dict of str to hbrake.assumptions.Entry
+        Sorted by key; thesis inputs and register assumptions of the scenario's sections.
+    """
     if scenario not in SCENARIOS:
         raise ParameterError(f"unknown scenario {scenario!r}: allowed {', '.join(SCENARIOS)}")
     out = {}
@@ -84,7 +95,20 @@ def entries(scenario: str) -> dict:
 
 
 def resolve(scenario: str, overrides: dict | None = None) -> dict:
-    """Values of every input, with ``overrides`` (``{"SECTION.KEY": value}``) checked and applied."""
+    """Values of every input, with ``overrides`` (``{"SECTION.KEY": value}``) checked and applied.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    overrides : dict, optional
+        ``SECTION.KEY -> value`` (text or number, parsed by the entry).
+
+    Returns
+    -------
+    dict
+        ``SECTION.KEY -> value`` of every input of :func:`entries`.
+    """
     ent = entries(scenario)
     values = {k: e.value for k, e in ent.items()}
     for key, text in (overrides or {}).items():
@@ -109,7 +133,13 @@ class Result:
     """Scalar results (see :func:`metrics`)."""
 
     def to_json(self) -> str:
-        """The metrics as one JSON object (NaN becomes null)."""
+        """The metrics as one JSON object (NaN becomes null).
+
+        Returns
+        -------
+        str
+            Sorted keys, the metrics' units in their names.
+        """
         clean = {
             k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in self.metrics.items()
         }
@@ -159,7 +189,20 @@ def _foc_machine(v: dict, J_total: float) -> FocMachine:
 
 
 def build(scenario: str, v: dict) -> Drive:
-    """The :class:`~hbrake.drive.Drive` of ``scenario`` at t = 0 for resolved inputs ``v``."""
+    """The :class:`~hbrake.drive.Drive` of ``scenario`` at t = 0 for resolved inputs ``v``.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    v : dict
+        The resolved inputs, ``SECTION.KEY -> value`` (:func:`resolve`).
+
+    Returns
+    -------
+    hbrake.drive.Drive
+        The drive.
+    """
     if scenario == "plug":
         m = _aux_machine(v, 0.0)  # R_ext is switched in at the brake command (plan)
         return Drive(
@@ -204,6 +247,18 @@ def plug_initial_state(drive: Drive, soc0: float) -> np.ndarray:
 
     The battery current is settled (i* = i); the fixed point between the battery voltage
     and the machine's current converges in a few iterations (contraction: R i << V).
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The scenario's drive (:func:`build`).
+    soc0 : float
+        Initial state of charge (fraction, 1 = full).
+
+    Returns
+    -------
+    numpy.ndarray
+        The state vector, in the drive's layout order.
     """
     from scipy.optimize import brentq
 
@@ -291,7 +346,20 @@ def _warm_root(f: Callable[[float], float], w_prev: float, width: float, w_b: fl
 
 
 def foc_initial_state(drive: Drive, soc0: float) -> np.ndarray:
-    """Standstill with the rotor flux established (i_ds = i_ds*, i_qs = 0)."""
+    """Standstill with the rotor flux established (i_ds = i_ds*, i_qs = 0).
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The scenario's drive (:func:`build`).
+    soc0 : float
+        Initial state of charge (fraction, 1 = full).
+
+    Returns
+    -------
+    numpy.ndarray
+        The state vector, in the drive's layout order.
+    """
     main = drive.main
     assert main is not None
     dq, i_ds = main.dq, main.i_ds_ref
@@ -319,6 +387,20 @@ def swap_supply_phases(drive: Drive, y: np.ndarray, theta: float) -> np.ndarray:
     keeping ``v = (V, 0)`` jumps to ``−theta``: stator and rotor fluxes are mapped by
     :func:`hbrake.machine.frame_change` (a rotation by ``−2 theta``). ``theta = 0`` leaves them
     unchanged (the continuous reversal ``omega_e -> −omega_e``).
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The scenario's drive (:func:`build`).
+    y : numpy.ndarray
+        The state vector before the swap.
+    theta : float
+        Supply angle at the swap (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        A new state vector.
     """
     M = frame_change(theta, -theta)
     y = np.array(y, float)
@@ -335,6 +417,20 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
     FOC scenarios: accelerating, then braking phases named by what acts — the auxiliary
     motor engaged (hybrid), and, under ``foc.regen_bound = power``, the reserve brake after
     the takeover (:func:`takeover_crossing`), each phase ending at the supply cut.
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    drive : hbrake.drive.Drive
+        The scenario's drive (:func:`build`).
+    v : dict
+        The resolved inputs, ``SECTION.KEY -> value`` (:func:`resolve`).
+
+    Returns
+    -------
+    tuple
+        The phases (a list of :class:`hbrake.simulate.Phase`, the first run first) and the kink times (s).
     """
     if scenario == "plug":
         t_brake = v["plug.t_brake"]
@@ -419,6 +515,18 @@ def takeover_crossing(drive: Drive, v: dict) -> Crossing | None:
     (:func:`hbrake.control.break_even_speed`); at ``brake.takeover_pu`` times that speed its
     supply is cut and the reserve brake (``brake.T_mech``) finishes the stop. The other bounds
     brake electrically down to ``foc.omega_stop``.
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The scenario's drive (:func:`build`).
+    v : dict
+        The resolved inputs, ``SECTION.KEY -> value`` (:func:`resolve`).
+
+    Returns
+    -------
+    hbrake.simulate.Crossing or None
+        The event on ``shaft.omega_r``.
     """
     main = drive.main
     if main is None or v["foc.regen_bound"] != "power":
@@ -427,7 +535,20 @@ def takeover_crossing(drive: Drive, v: dict) -> Crossing | None:
 
 
 def takeover_speed(main: FocMachine, v: dict) -> float:
-    """Shaft speed (mechanical rad/s) at which the reserve brake takes over (``power`` bound)."""
+    """Shaft speed (mechanical rad/s) at which the reserve brake takes over (``power`` bound).
+
+    Parameters
+    ----------
+    main : hbrake.components.FocMachine
+        The main machine.
+    v : dict
+        The resolved inputs, ``SECTION.KEY -> value`` (:func:`resolve`).
+
+    Returns
+    -------
+    float
+        The speed (mechanical rad/s).
+    """
     p = main.machine
     w_be = break_even_speed(main.lambda_dr_star, main.P, p.R_s, p.R_r, main.L_r, main.L_m)
     return float(v["brake.takeover_pu"] * w_be)
@@ -809,7 +930,20 @@ class Peaks:
 
 
 def state_at(segs: list[Segment], t: float) -> np.ndarray:
-    """State at ``t`` from the first segment whose span contains it (left limit at a switch)."""
+    """State at ``t`` from the first segment whose span contains it (left limit at a switch).
+
+    Parameters
+    ----------
+    segs : list of hbrake.simulate.Segment
+        The run's segments, in time order.
+    t : float
+        Time (s), within the run.
+
+    Returns
+    -------
+    numpy.ndarray
+        The state vector.
+    """
     for seg in segs:
         if seg.t[0] <= t <= seg.t[-1]:
             return seg.dense(np.array([t]))[:, 0] if t < seg.t[-1] else seg.y[:, -1]
@@ -823,6 +957,18 @@ def ledger(drive: Drive, y0, y1) -> dict:
     + load work. Converter side (``power`` coupling): battery terminal energy = machine
     input energy. The residual is the larger imbalance over the sum of the magnitudes of
     the terms.
+
+    Parameters
+    ----------
+    drive : hbrake.drive.Drive
+        The drive whose layout the states follow (the braking phase's).
+    y0, y1 : array_like
+        State vectors at the start and the end.
+
+    Returns
+    -------
+    dict
+        ``battery_terminal_j``, ``machine_input_j``, ``coupling_mismatch_j`` (J) and ``residual`` (–).
     """
     e0, e1 = drive.stored_energies(y0), drive.stored_energies(y1)
     L0, L1 = drive.part_state("ledger", y0), drive.part_state("ledger", y1)
@@ -845,7 +991,18 @@ def ledger(drive: Drive, y0, y1) -> dict:
 
 
 def takeover_state(segs: list[Segment]) -> tuple[float, np.ndarray] | None:
-    """Time and state at which the reserve brake took over (``None``: it did not)."""
+    """Time and state at which the reserve brake took over (``None``: it did not).
+
+    Parameters
+    ----------
+    segs : list of hbrake.simulate.Segment
+        The run's segments, in time order.
+
+    Returns
+    -------
+    tuple or None
+        ``(t s, state vector)`` at the first segment without the main motor's supply.
+    """
     seg = next((s for s in segs if s.drive.main_on == 0.0), None)
     return None if seg is None else (float(seg.t[0]), seg.y[:, 0])
 
@@ -883,6 +1040,22 @@ def run(
     ``engine``: ``scipy`` (LSODA, the reference) or ``idaklu`` (SUNDIALS IDA on generated C,
     the compiled engine); ``rtol``: relative tolerance, in (0, 1e-3] (default: the engine's
     :data:`~hbrake.simulate.DEFAULT_RTOL`).
+
+    Parameters
+    ----------
+    scenario : str
+        One of :data:`SCENARIOS`.
+    overrides : dict, optional
+        ``SECTION.KEY -> value`` (:func:`resolve`).
+    rtol : float, optional
+        Relative tolerance, in (0, 1e-3].
+    engine : str, optional
+        One of :data:`hbrake.simulate.ENGINES`.
+
+    Returns
+    -------
+    Result
+        The time series, the resolved inputs and the metrics (:data:`hbrake.metrics.REGISTRY`).
     """
     if engine not in ENGINES:
         raise ParameterError(f"engine = {engine!r} is not allowed: one of {', '.join(ENGINES)}")

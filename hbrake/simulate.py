@@ -377,7 +377,8 @@ def state_text(drive: Drive, y) -> str:
     Returns
     -------
     str
-        ``name = value`` of the shaft speed, the main rotor flux, the auxiliary stator flux and battery 1's states, where present.
+        ``name = value`` of the shaft speed, the main rotor flux, the auxiliary stator flux
+        and battery 1's states, where present.
     """
     names = ("shaft.omega_r", "main.F_dr", "aux.F_qs", "battery_1.it", "battery_1.i_star")
     lay = drive.layout
