@@ -216,8 +216,8 @@ class Drive:
         Returns
         -------
         tuple
-            The rates in layout order (a list; one CasADi column for CasADi symbols) and the
-        outputs by name.
+                The rates in layout order (a list; one CasADi column for CasADi symbols) and the
+            outputs by name.
         """
         xp = namespace(t, next(iter(y)))
         zero = 0.0 * t

@@ -79,7 +79,7 @@ def entries(scenario: str) -> dict:
     Parameters
     ----------
     scenario : str
-        One of :data:`SCENARIOS`.
+        ``plug``, ``regen`` or ``hybrid``.
 
     Returns
     -------
@@ -100,7 +100,7 @@ def resolve(scenario: str, overrides: dict | None = None) -> dict:
     Parameters
     ----------
     scenario : str
-        One of :data:`SCENARIOS`.
+        ``plug``, ``regen`` or ``hybrid``.
     overrides : dict, optional
         ``SECTION.KEY -> value`` (text or number, parsed by the entry).
 
@@ -194,7 +194,7 @@ def build(scenario: str, v: dict) -> Drive:
     Parameters
     ----------
     scenario : str
-        One of :data:`SCENARIOS`.
+        ``plug``, ``regen`` or ``hybrid``.
     v : dict
         The resolved inputs, ``SECTION.KEY -> value`` (:func:`resolve`).
 
@@ -421,7 +421,7 @@ def plan(scenario: str, drive: Drive, v: dict) -> tuple[list[Phase], tuple[float
     Parameters
     ----------
     scenario : str
-        One of :data:`SCENARIOS`.
+        ``plug``, ``regen`` or ``hybrid``.
     drive : hbrake.drive.Drive
         The scenario's drive (:func:`build`).
     v : dict
@@ -1044,7 +1044,7 @@ def run(
     Parameters
     ----------
     scenario : str
-        One of :data:`SCENARIOS`.
+        ``plug``, ``regen`` or ``hybrid``.
     overrides : dict, optional
         ``SECTION.KEY -> value`` (:func:`resolve`).
     rtol : float, optional
