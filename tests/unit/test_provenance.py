@@ -177,3 +177,21 @@ def test_a_sweep_is_dirty_for_tracked_changes_outside_what_it_writes(tmp_path):
     assert git_commit(root=tmp_path)["dirty"] is True
     (tmp_path / "code.py").write_text("2\n")
     assert git_commit(tmp_path / "out", root=tmp_path)["dirty"] is True
+
+
+def test_the_records_writers_do_not_import_the_cli_or_private_sweep_names():
+    """One provenance module (issue 23): ``sweep``, ``robustness`` and ``calibration`` take the
+    version, commit and time from ``hbrake._provenance``, not from ``hbrake.cli`` (the
+    ``cli ↔ sweep`` cycle) or from sweep's private names (imports inside functions included)."""
+    import ast
+
+    for name in ("sweep", "robustness", "calibration"):
+        tree = ast.parse((ROOT / "hbrake" / f"{name}.py").read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                names = {a.name for a in node.names}
+                assert node.module != "hbrake.cli" and not (node.module == "hbrake" and "cli" in names), name
+            elif isinstance(node, ast.Import):
+                assert "hbrake.cli" not in {a.name for a in node.names}, name
+            elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+                assert not (node.value.id == "sweep" and node.attr.startswith("_")), (name, node.attr)
