@@ -315,6 +315,7 @@ CHOICES = ("foc.regen_bound", "foc.voltage_limit")
 """The choice inputs every claim's shares are broken down by (crossed), besides the choices the
 Morris screening ranks in the top :data:`MORRIS_TOP` for the claim's metrics."""
 MORRIS_TOP = 3
+"""How many of the Morris screening's top inputs of a claim's metric are searched for choices."""
 
 
 def evidence_share(frame: pd.DataFrame, key: str) -> dict:

@@ -161,6 +161,7 @@ ZERO_ATOL = {"N m": 0.1, "rad/s": 0.5, "V": 1.0, "A": 0.5, "W": 50.0, "s": 0.01,
 QUALITATIVE_FACTOR = 2.0
 
 VERDICTS = ("reproduced", "qualitative", "not reproduced", "not compared")
+"""The verdicts of a compared thesis value (:func:`compare`)."""
 
 _GROUP = re.compile(r"^[a-z][a-z0-9_]*$")
 
@@ -581,6 +582,7 @@ def substantive(comparison: pd.DataFrame) -> pd.DataFrame:
 #: about reducing the charge current), so it counts neither for nor against the claim.
 STATUSES = ("full", "partial", "not reproduced", "not evidence")
 NOT_EVIDENCE = "not evidence"
+"""The status of a claim in a run that does not meet the claim's condition of evidence."""
 #: A claim's kind: ``substantive`` (decided by the models) or ``setup`` (decided by how the
 #: scenarios are set up, like an identity: shown, left out of every count).
 CLAIM_KINDS = ("substantive", "setup")
@@ -824,8 +826,8 @@ CLAIMS: tuple[Claim, ...] = (
         ("plug:braking_duration_s", "regen:braking_duration_s"),
         kind="setup",
         reason="the plug scenario brakes the bare 3-hp rotor (machine_aux.J) against a constant load, "
-        "the regen scenario the whole vehicle seen at the main motor's shaft: the inertias differ about "
-        "80-fold, so the set-up decides the comparison, not the braking methods",
+        "the regen scenario the whole vehicle seen at the main motor's shaft: the inertias differ by "
+        "nearly two orders of magnitude, so the set-up decides the comparison, not the braking methods",
     ),
     Claim(
         "plug_draws",

@@ -7,7 +7,7 @@ default where it states none). :data:`VARIANTS` is the one place a variant is de
 tests' invariant suite (``tests/conftest.py``) read it from here.
 
 ``realisable``
-    ``foc.voltage_limit = on``: the main motor's inverter gives at most |v_dq| = V_batt/√3 (the
+    ``foc.voltage_limit = on``: the main motor's inverter gives at most ``|v_dq| = V_batt/√3`` (the
     linear range of space-vector PWM), with field weakening above the base speed (register
     ``[foc.voltage_limit]``; derived in ch. 3). The thesis model asks more than that limit while
     accelerating and brakes the main motor above its base torque T_b
