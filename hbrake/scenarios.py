@@ -827,6 +827,8 @@ def _grid_mins(searches: list[Search]) -> list[float]:
     active = list(range(len(searches)))
     flat: dict[int, tuple] = {}
     for _ in range(REFINE_LEVELS):
+        if not active:  # every search ended (or there was none)
+            break
         by_segment: dict[int, list[int]] = {}
         for i in active:
             by_segment.setdefault(id(searches[i][0]), []).append(i)
