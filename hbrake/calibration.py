@@ -737,6 +737,7 @@ def numbers(summary: dict) -> dict:
     """The counts and scores the robustness chapter's prose glues (``cal_*``)."""
     apart = [p for p in summary["pairs"] if p["cost"] > APART]
     every = min(summary["feasibility"], key=lambda f: f["cost"])
+    kinds = {c.claim: c.kind for c in thesis.CLAIMS}
     return {
         "cal_n_numeric": len(summary["numeric"]),
         "cal_n_options": len(summary["options"]),
@@ -761,7 +762,9 @@ def numbers(summary: dict) -> dict:
         "cal_n_closed": len(summary["pairs"]) - len(apart),
         "cal_best_within": _within(summary["residuals_best"]),
         "cal_default_within": _within(summary["residuals_default"]),
-        "cal_n_claims_full": sum(v == "full" for v in summary["claims_best"].values()),
+        "cal_n_claims_full": sum(
+            v == "full" and kinds[c] == "substantive" for c, v in summary["claims_best"].items()
+        ),
         "cal_share_of_max_pct": 100.0 * summary["share_of_max"],
         "cal_n_starts": len(summary["starts"]),
         "cal_determined": DETERMINED,
