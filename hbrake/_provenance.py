@@ -86,8 +86,9 @@ def git_commit(outputs: Path | None = None, root: Path | None = None) -> dict[st
         if head.returncode == 0:
             info["commit"] = head.stdout.strip()
             cmd = ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", "."]
-            if outputs is not None:
-                cmd.append(f":(exclude){Path(outputs).resolve()}")
+            out = None if outputs is None else Path(outputs).resolve()
+            if out is not None and out.is_relative_to(Path(root).resolve()):  # else not the checkout's
+                cmd.append(f":(exclude){out}")
             st = run(cmd, capture_output=True, text=True, timeout=10)
             info["dirty"] = bool(st.stdout.strip()) if st.returncode == 0 else None
     return info

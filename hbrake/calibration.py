@@ -696,12 +696,19 @@ def judge_word(summary: dict) -> str:
 
 
 def caveat(summary: dict) -> str:
-    """The held-out result, the caveat of everything read at the calibrated point."""
+    """The held-out result, the caveat of everything read at the calibrated point: the judged
+    rows' RMS residual before and after, how many of them moved closer and farther, and how far
+    they stay (a lower RMS that still leaves the rows several tolerances off is no reproduction)."""
     j = summary["judge_rms"]
-    verdict = "it generalises" if generalises(summary) else "it does not generalise"
+    rows = summary["judge_rows"]
+    before, after = summary["residuals_default"], summary["residuals_best"]
+    closer = sum(abs(after[r]) < abs(before[r]) for r in rows)
+    farther = sum(abs(after[r]) > abs(before[r]) for r in rows)
+    verdict = "improves on" if generalises(summary) else "does not improve on"
     return (
-        f"judged rows' RMS {N(j['defaults']):.3g} → {N(j['calibrated']):.3g} ({judge_word(summary)}): "
-        f"{verdict} to the values the fit did not see"
+        f"judged rows' RMS {N(j['defaults']):.3g} → {N(j['calibrated']):.3g} ({judge_word(summary)}; "
+        f"{closer} of {len(rows)} judged rows closer, {farther} farther): the point {verdict} the values "
+        f"the fit did not see, which stay {N(j['calibrated']):.2g} tolerances off in RMS"
     )
 
 

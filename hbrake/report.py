@@ -861,11 +861,13 @@ def claims_of(variant: str = "thesis", machine: str = "table_ii") -> pd.DataFram
     return claims(results(variant, machine))
 
 
-def demand_values(prefix: str = "dm") -> dict[str, float]:
-    """What the thesis model asks of the drive (issue 22, point 7), keyed by glue name.
+def demand_values(prefix: str = "dm", variant: str = "thesis") -> dict[str, float]:
+    """What a variant's drive asks of the main motor and its inverter (issue 22, point 7), keyed
+    by glue name.
 
-    From the default regen run (:func:`results`): ``<prefix>_vdq_max`` the peak ``|v_dq|`` of
-    the main motor before the supply cut (V), ``<prefix>_t_vdq_max`` when (s),
+    From the variant's regen run (:func:`results`; default: the thesis model):
+    ``<prefix>_vdq_max`` the peak ``|v_dq|`` of the main motor before the supply cut (V),
+    ``<prefix>_t_vdq_max`` when (s),
     ``<prefix>_vlim_at_max`` the inverter's linear limit ``V_batt/sqrt(3)`` then (V),
     ``<prefix>_ratio_max`` the peak of their ratio; ``<prefix>_T_brake`` the main motor's
     peak braking torque (N m, magnitude), ``<prefix>_T_b`` Table II's base torque,
@@ -875,7 +877,7 @@ def demand_values(prefix: str = "dm") -> dict[str, float]:
     from hbrake.machine import thesis_table_ii
     from hbrake.study_braking import voltage_demand
 
-    r = results("thesis")["regen"]
+    r = results(variant)["regen"]
     d = voltage_demand(r)
     k = int(np.argmax(d.v_dq.to_numpy()))
     p = thesis_table_ii()

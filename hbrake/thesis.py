@@ -790,6 +790,20 @@ class Claim:
         return st, text
 
 
+BRAKES_NM = ZERO_ATOL["N m"]
+"""N m: the main motor brakes electrically when its peak braking torque exceeds this in magnitude
+(under ``foc.regen_bound = power`` a slow stop can be left to the reserve brake from the start)."""
+
+REGEN_BRAKES = (
+    "regeneration alone brakes electrically (the main motor's peak braking torque beyond "
+    f"{BRAKES_NM:g} N m; a stop the reserve brake makes alone says nothing about regeneration)"
+)
+
+
+def _regen_brakes(e: dict) -> bool:
+    return -e["regen:torque_peak_braking_main_nm"] > BRAKES_NM
+
+
 def _charges(e: dict, run: str) -> bool:
     return -e[f"{run}:i_batt_peak_charge_a"] > CHARGES_A
 
@@ -868,7 +882,9 @@ CLAIMS: tuple[Claim, ...] = (
             f"net {_kj(e, 'regen:energy_to_battery_j')} to the battery, SOC change "
             f"{N(e['regen:soc_end_pct'] - e['regen:soc_start_pct']):+.4f} points"
         ),
-        ("regen:energy_to_battery_j",),
+        ("regen:energy_to_battery_j", "regen:torque_peak_braking_main_nm"),
+        condition=REGEN_BRAKES,
+        evidence=_regen_brakes,
         friction="regen",
     ),
     Claim(
@@ -882,7 +898,9 @@ CLAIMS: tuple[Claim, ...] = (
             f"braking {N(e['hybrid:braking_duration_s']):.3f} s (hybrid) vs "
             f"{N(e['regen:braking_duration_s']):.3f} s (regen)"
         ),
-        ("hybrid:braking_duration_s", "regen:braking_duration_s"),
+        ("hybrid:braking_duration_s", "regen:braking_duration_s", "regen:torque_peak_braking_main_nm"),
+        condition=REGEN_BRAKES,
+        evidence=_regen_brakes,
     ),
     Claim(
         "hybrid_torque",
@@ -895,7 +913,13 @@ CLAIMS: tuple[Claim, ...] = (
             f"{N(e['hybrid:torque_peak_braking_nm']):.0f} N m (hybrid) vs "
             f"{N(e['regen:torque_peak_braking_nm']):.0f} N m (regen)"
         ),
-        ("hybrid:torque_peak_braking_nm", "regen:torque_peak_braking_nm"),
+        (
+            "hybrid:torque_peak_braking_nm",
+            "regen:torque_peak_braking_nm",
+            "regen:torque_peak_braking_main_nm",
+        ),
+        condition=REGEN_BRAKES,
+        evidence=_regen_brakes,
     ),
     Claim(
         "hybrid_charge",

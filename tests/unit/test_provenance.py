@@ -195,3 +195,18 @@ def test_the_records_writers_do_not_import_the_cli_or_private_sweep_names():
                 assert "hbrake.cli" not in {a.name for a in node.names}, name
             elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
                 assert not (node.value.id == "sweep" and node.attr.startswith("_")), (name, node.attr)
+
+
+def test_a_sweep_written_outside_the_checkout_still_records_its_state(tmp_path):
+    """Writing outside the checkout (``--out /tmp/...``) leaves the dirty check as it is (a
+    pathspec outside the repository made git fail, and the state was recorded as unknown)."""
+    from hbrake._provenance import git_commit
+
+    repo, out = tmp_path / "repo", tmp_path / "elsewhere"
+    repo.mkdir(), out.mkdir()
+    for args in (
+        ["init", "-q"],
+        ["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "--allow-empty", "-m", "c"],
+    ):
+        subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True)
+    assert git_commit(out, root=repo)["dirty"] is False

@@ -220,6 +220,25 @@ def test_a_hybrid_that_never_charges_is_not_evidence():
     assert claim.judge({**e, "hybrid:i_batt_peak_charge_a": -60.0})[0] == "not reproduced"
 
 
+def test_a_stop_the_reserve_brake_makes_alone_is_no_evidence_about_regeneration():
+    """A regen run whose main motor never brakes (the reserve brake does it all) is not evidence
+    for "regeneration returns energy", nor a baseline of "regeneration alone"."""
+    by_key = {c.key: c for c in thesis.CLAIMS}
+    e = {
+        "regen:energy_to_battery_j": -10.0,
+        "regen:torque_peak_braking_main_nm": 0.0,
+        "regen:soc_end_pct": 1.0,
+        "regen:soc_start_pct": 1.0,
+        "hybrid:braking_duration_s": 1.0,
+        "regen:braking_duration_s": 2.0,
+    }
+    assert by_key["regen_returns"].judge(e)[0] == thesis.NOT_EVIDENCE
+    assert by_key["hybrid_shorter"].judge(e)[0] == thesis.NOT_EVIDENCE
+    braking = {**e, "regen:torque_peak_braking_main_nm": -400.0}
+    assert by_key["regen_returns"].judge(braking)[0] == "not reproduced"
+    assert by_key["hybrid_shorter"].judge(braking)[0] == "full"
+
+
 def test_a_part_that_is_not_evidence_is_left_out():
     claim = next(c for c in thesis.CLAIMS if c.key == "hybrid_regenerates")
     e = {"hybrid:energy_to_battery_j": -1.0, "regen:energy_to_battery_j": -2.0, "hybrid:soc_end_pct": 1.0}
