@@ -146,6 +146,9 @@ def _summary(judge_default, judge_best, best_fit=5.25, runner_fit=5.37, sd=0.05)
             "fit": {"rms": runner_fit, "solver_difference": sd},
         },
         "claims_best": {"c0": "full"},
+        "judge_rows": ["a", "b", "c"],
+        "residuals_default": {"a": 1.0, "b": -2.0, "c": 3.0},
+        "residuals_best": {"a": 0.5, "b": -2.0, "c": 4.0},
     }
 
 
@@ -154,7 +157,9 @@ def test_the_page_says_worse_when_the_judged_rows_get_worse():
     claims at the calibrated point carry it."""
     s = _summary(6.81, 8.31)
     assert C.judge_word(s) == "worse" and C.judge_word(_summary(6.81, 5.0)) == "better"
-    assert "6.81 → 8.31 (worse)" in C.caveat(s) and "does not generalise" in C.caveat(s)
+    assert "6.81 → 8.31 (worse; 1 of 3 judged rows closer, 1 farther)" in C.caveat(s)
+    assert "does not improve on the values the fit did not see, which stay 8.3 tolerances off" in C.caveat(s)
+    assert "the point improves on" in C.caveat(_summary(6.81, 5.0))
     t = C.claims_table(s, pd.DataFrame({"claim": ["c0"], "status": ["full"]}))
     assert t.loc["c0", "caveat (calibrated)"] == C.caveat(s)
 
