@@ -87,7 +87,8 @@ SCENARIO_HELP = {
     ),
     "regen": (
         "regenerative braking of the 50-hp main motor under field-oriented control: the vehicle is "
-        "accelerated, then braked, returning energy to the pack (thesis §3.3, Figs 3.13-3.19)",
+        "accelerated, then braked with a negative torque command; whether the pack gains energy over "
+        "the stop depends on the inputs (thesis §3.3, Figs 3.13-3.19)",
         "hbrake run regen --json",
     ),
     "hybrid": (
