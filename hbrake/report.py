@@ -41,6 +41,7 @@ from hbrake.thesis import (
     groups,
     negative_slip,
     substantive,
+    substantive_claims,
     thesis_values,
 )
 
@@ -174,7 +175,7 @@ def claim_counts(status: Mapping[str, pd.DataFrame]) -> dict[str, int]:
     """``n_claims_<full|partial|not>_<variant>``: how many claims have each status."""
     out = {}
     for v in VARIANTS:
-        c = status[v][status[v]["kind"] == "substantive"].status.value_counts()
+        c = substantive_claims(status[v]).status.value_counts()
         for s, k in (
             ("full", "full"),
             ("partial", "partial"),
@@ -213,8 +214,7 @@ def scorecard_values(
         groups) and ``intro_n_sub_rows_compared`` (the compared rows they hold);
         ``intro_slip_left_out_pct``; ``intro_q_factor``.
     """
-    subst = status[status["kind"] == "substantive"]
-    counts = subst.status.value_counts()
+    counts = substantive_claims(status).status.value_counts()
     out: dict[str, int | float] = {f"intro_n_{s.replace(' ', '_')}": int(counts.get(s, 0)) for s in STATUSES}
     out["intro_n_claims"] = len(status)
     out["intro_n_setup"] = int((status["kind"] == "setup").sum())
@@ -853,9 +853,11 @@ def side_by_side_counts(table: pd.DataFrame, label: str) -> dict[str, int]:
     return {v: int((sub == v).sum()) for v in VERDICTS}
 
 
+@cache
 def claims_of(variant: str = "thesis", machine: str = "table_ii") -> pd.DataFrame:
     """:func:`hbrake.thesis.claims` of :func:`results` (for the claims table's realisable and
-    Krause columns)."""
+    Krause columns), cached per process like :func:`results` (its companion runs are run once;
+    callers read the table, never change it)."""
     from hbrake.thesis import claims
 
     return claims(results(variant, machine))
@@ -913,8 +915,7 @@ KRAUSE_COLUMNS = {
 
 def _claim_full(variant: str, machine: str) -> int:
     """How many substantive claims are full for a variant (set-up claims are not counted)."""
-    c = claims_of(variant, machine)
-    return int(((c.kind == "substantive") & (c.status == "full")).sum())
+    return int((substantive_claims(claims_of(variant, machine)).status == "full").sum())
 
 
 def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> dict[str, int | float]:
@@ -934,5 +935,5 @@ def comparison_values(columns: Mapping[str, tuple[str, str]], prefix: str) -> di
         out[f"{prefix}_{i}_E_regen_kj"] = 1e-3 * float(
             results(variant, machine)["regen"].metrics["energy_to_battery_j"]
         )
-    out[f"{prefix}_n_claims"] = int((claims_of().kind == "substantive").sum())
+    out[f"{prefix}_n_claims"] = len(substantive_claims(claims_of()))
     return out

@@ -752,7 +752,7 @@ def plot_shares(claims: pd.DataFrame, values: pd.DataFrame):
     the samples that are evidence for it) and thesis value; ``setup`` claims are left out."""
     import matplotlib.pyplot as plt
 
-    claims = claims[claims["kind"] == "substantive"]
+    claims = thesis.substantive_claims(claims)
     labels = list(claims["claim"]) + [
         f"{q} ({i})" for i, q in zip(values["id"], values["quantity"], strict=True)
     ]

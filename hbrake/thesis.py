@@ -680,10 +680,6 @@ def after_first_swing(result, col: str, t_swing: float = T_SWING) -> tuple[float
     return float(d.std()), float(hz)
 
 
-# The runs the claims read: the three scenarios at the inputs, and companions derived from them.
-RUNS = ("plug", "regen", "hybrid")
-
-
 def _low_decel() -> float:
     from hbrake import assumptions
 
@@ -744,9 +740,9 @@ class Claim:
 
     ``parts(e)`` gives each stated part and whether it holds, from the evidence values ``e``
     (:func:`evidence_values`); ``evidence(e)`` whether the run is evidence for the claim at all
-    (``condition`` says when, in words); ``numbers(e)`` the evidence text. ``runs``: the runs it
-    reads (companions included); ``metrics``: the ``RUN:METRIC`` values it is decided by (for the
-    Morris screening of what decides it); ``friction``: the run whose reserve-brake share of the
+    (``condition`` says when, in words); ``numbers(e)`` the evidence text; ``metrics``: the ``RUN:METRIC``
+    values it is decided by (companion runs included; also the Morris screening's metrics of what
+    decides it); ``friction``: the run whose reserve-brake share of the
     kinetic energy the claim states, if it is judged with the reserve brake.
     """
 
@@ -764,11 +760,6 @@ class Claim:
     kind: str = "substantive"
     reason: str = ""
     friction: str = ""
-
-    @property
-    def runs(self) -> tuple[str, ...]:
-        """The runs this claim reads."""
-        return tuple(dict.fromkeys(m.split(":")[0] for m in self.metrics))
 
     def judge(self, e: dict) -> tuple[str, str]:
         """``(status, evidence text)`` of this claim from the evidence values ``e``; a part that
@@ -1117,6 +1108,13 @@ def claims(results: dict, engine: str = "scipy", rtol: float | None = None) -> p
     return pd.DataFrame(rows, columns=cols)
 
 
+def substantive_claims(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of kind ``substantive`` of a claims table (:func:`claims`, or any table with its
+    ``kind`` column): a ``setup`` claim is shown, never counted."""
+    return table[table["kind"] == "substantive"]
+
+
 def counted(table: pd.DataFrame) -> pd.DataFrame:
     """The claims a count counts: substantive ones whose run is evidence."""
-    return table[(table["kind"] == "substantive") & (table["status"] != NOT_EVIDENCE)]
+    sub = substantive_claims(table)
+    return sub[sub["status"] != NOT_EVIDENCE]
