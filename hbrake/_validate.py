@@ -58,9 +58,9 @@ MAX_SAMPLES = 1_000_000
 
 def show(value) -> str:
     """``repr`` for messages: plain for NumPy scalars, one line, at most 60 characters."""
-    if isinstance(value, numbers.Real) and not isinstance(value, (bool, int, float)):
+    if isinstance(value, numbers.Real) and type(value) not in (bool, int, float):
         with contextlib.suppress(TypeError, ValueError, OverflowError):
-            value = float(value)
+            value = int(value) if isinstance(value, numbers.Integral) else float(value)
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
@@ -80,12 +80,12 @@ def _range_text(low, high, low_open, high_open, allow_inf, unit) -> str:
     return f"{lo}{low:g}, {high:g}{hi}{u}"
 
 
-def _in_range(name, shown, x, low, high, low_open, high_open, unit, allow_inf) -> float:
+def _in_range(name, value, x, low, high, low_open, high_open, unit, allow_inf) -> float:
     below = x <= low if low_open else x < low
     above = x >= high if high_open else x > high
     if math.isnan(x) or below or above or (math.isinf(x) and not allow_inf):
         rule = _range_text(low, high, low_open, high_open, allow_inf, unit)
-        raise ParameterError(f"{name} = {shown} is out of range: allowed {rule}")
+        raise ParameterError(f"{name} = {show(value)} is out of range: allowed {rule}")
     return x
 
 
@@ -121,7 +121,7 @@ def number(
         x = float(value)
     except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"{name} = {show(value)} is not a number representable as a float") from None
-    return _in_range(name, show(value), x, low, high, low_open, high_open, unit, allow_inf)
+    return _in_range(name, value, x, low, high, low_open, high_open, unit, allow_inf)
 
 
 def check_range(
@@ -141,7 +141,7 @@ def check_range(
             x = parse_float(value)
         except ValueError:
             raise ParameterError(f"{name} = {show(value)} is not a number") from None
-        return _in_range(name, show(value), x, low, high, low_open, high_open, unit, allow_inf)
+        return _in_range(name, value, x, low, high, low_open, high_open, unit, allow_inf)
     return number(
         name, value, low, high, low_open=low_open, high_open=high_open, unit=unit, allow_inf=allow_inf
     )

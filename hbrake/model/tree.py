@@ -11,6 +11,7 @@ the numbers, in a fixed order; :func:`unflatten` builds the same tree back from 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any
 
 from hbrake.model.battery import BatteryModel
@@ -26,11 +27,14 @@ SLOTS: dict[type, tuple[str, ...]] = {
 parameters ``p`` are dropped: the equations do not read them)."""
 
 
-def _fields(cls) -> tuple[list[str], list[str]]:
-    """A dataclass's (leaf fields, static fields)."""
+@functools.cache
+def _fields(cls) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
+    """A dataclass's (leaf fields, static fields); ``None`` for a class that is not one."""
+    if not dataclasses.is_dataclass(cls):
+        return None
     static = tuple(getattr(cls, "STATIC", ()))
     names = [f.name for f in dataclasses.fields(cls)]
-    return [n for n in names if n not in static], [n for n in names if n in static]
+    return tuple(n for n in names if n not in static), tuple(n for n in names if n in static)
 
 
 def flatten(obj: Any) -> tuple[list[float], Any]:
@@ -57,8 +61,9 @@ def _flatten(obj: Any, leaves: list[float]) -> Any:
     if cls in SLOTS:
         leaves.extend(float(getattr(obj, n)) for n in SLOTS[cls])
         return (cls,)
-    if dataclasses.is_dataclass(obj):
-        data, meta = _fields(cls)
+    fields = _fields(cls)
+    if fields is not None:
+        data, meta = fields
         children = tuple(_flatten(getattr(obj, n), leaves) for n in data)
         return (cls, tuple(getattr(obj, n) for n in meta), children)
     leaves.append(float(obj))
@@ -102,7 +107,9 @@ def _unflatten(structure: Any, it) -> Any:
             setattr(obj, n, next(it))
         obj.p = None
         return obj
-    data, meta = _fields(cls)
+    fields = _fields(cls)
+    assert fields is not None
+    data, meta = fields
     for n, child in zip(data, structure[2], strict=True):
         object.__setattr__(obj, n, _unflatten(child, it))
     for n, v in zip(meta, structure[1], strict=True):

@@ -601,11 +601,52 @@ def compute(view: RunView) -> dict[str, float | int]:
     dict
         Metric name to value (NaN where the metric does not apply); units in :data:`REGISTRY`.
     """
+    return {m.name: _value(m, view) for m in REGISTRY if m.fn is not None}
+
+
+def _value(m: Metric, view: RunView) -> float | int:
+    """The metric ``m`` of the run (NaN where it does not apply)."""
+    assert m.fn is not None
+    value = m.fn(view) if m.applies is None or m.applies(view) else math.nan
+    return value if isinstance(value, int) else float(value)
+
+
+def compute_located(view: RunView, locate: Callable[[], None]) -> dict[str, float | int]:
+    """Every braking metric of a run, its peaks located on the solution: a first pass
+    computes every metric, noting those that read a peak (:attr:`RunView.extreme`, which
+    returns the grid's extreme and records the search it needs until ``locate`` runs the
+    recorded searches together); then those are computed again (the others read nothing
+    that ``locate`` changes).
+
+    Parameters
+    ----------
+    view : RunView
+        The run (its ``extreme`` a :class:`hbrake.scenarios.output.Peaks`).
+    locate : callable
+        Runs the recorded searches (:meth:`hbrake.scenarios.output.Peaks.locate`).
+
+    Returns
+    -------
+    dict
+        As :func:`compute`.
+    """
+    readers: set[str] = set()
+    reading = [""]
+
+    def noted(column: str, kind: str, rows: slice) -> float:
+        readers.add(reading[0])
+        return view.extreme(column, kind, rows)
+
+    first = dataclasses.replace(view, extreme=noted)
     out: dict[str, float | int] = {}
     for m in REGISTRY:
         if m.fn is not None:
-            value = m.fn(view) if m.applies is None or m.applies(view) else math.nan
-            out[m.name] = value if isinstance(value, int) else float(value)
+            reading[0] = m.name
+            out[m.name] = _value(m, first)
+    locate()
+    for m in REGISTRY:
+        if m.name in readers:
+            out[m.name] = _value(m, view)
     return out
 
 

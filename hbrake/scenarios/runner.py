@@ -156,8 +156,4 @@ def run(
         peaks,
         takeover_state(segs),
     )
-    # Two passes: the first records the peaks the metrics read (returning the grid's), the
-    # second reads them located on the solution, all searched together.
-    metrics.compute(view)
-    peaks.locate()
-    return Result(scenario, kept, v, metrics.compute(view))
+    return Result(scenario, kept, v, metrics.compute_located(view, peaks.locate))

@@ -10,9 +10,10 @@ import re
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from hbrake._validate import DATA_DIR
+from hbrake._validate import DATA_DIR, number, show
 from hbrake.errors import DataFileError, ParameterError
 from hbrake.model import assumptions, battery, machine, vehicle
 from hbrake.model.battery import BatteryParameters
@@ -358,3 +359,15 @@ def test_unknown_main_machine_refused():
         ParameterError, match="machine_main.parameters = 'x' is not one of table_ii, krause_50hp"
     ):
         machine.main_machine("x")
+
+
+@pytest.mark.parametrize(
+    ("value", "shown"),
+    [(np.float64("nan"), "nan"), (np.float64(2.5), "2.5"), (np.float32(1.5), "1.5"), (np.int64(3), "3")],
+)
+def test_a_numpy_scalar_is_named_as_a_plain_number(value, shown):
+    """A NumPy scalar in a message reads as the number, not ``np.float64(nan)``."""
+    assert show(value) == shown
+    if value != value:
+        with pytest.raises(ParameterError, match=rf"^x = {shown} is out of range"):
+            number("x", value)
