@@ -11,7 +11,6 @@ the numbers, in a fixed order; :func:`unflatten` builds the same tree back from 
 from __future__ import annotations
 
 import dataclasses
-import functools
 from typing import Any
 
 from hbrake.model.battery import BatteryModel
@@ -27,14 +26,20 @@ SLOTS: dict[type, tuple[str, ...]] = {
 parameters ``p`` are dropped: the equations do not read them)."""
 
 
-@functools.cache
-def _fields(cls) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
+_FIELDS: dict[type, tuple[tuple[str, ...], tuple[str, ...]] | None] = {}
+""":func:`_fields` of each class met."""
+
+
+def _fields(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
     """A dataclass's (leaf fields, static fields); ``None`` for a class that is not one."""
-    if not dataclasses.is_dataclass(cls):
-        return None
-    static = tuple(getattr(cls, "STATIC", ()))
-    names = [f.name for f in dataclasses.fields(cls)]
-    return tuple(n for n in names if n not in static), tuple(n for n in names if n in static)
+    if cls not in _FIELDS:
+        if dataclasses.is_dataclass(cls):
+            static = tuple(getattr(cls, "STATIC", ()))
+            names = [f.name for f in dataclasses.fields(cls)]
+            _FIELDS[cls] = tuple(n for n in names if n not in static), tuple(n for n in names if n in static)
+        else:
+            _FIELDS[cls] = None
+    return _FIELDS[cls]
 
 
 def flatten(obj: Any) -> tuple[list[float], Any]:
