@@ -83,6 +83,32 @@ def _cmd_design_sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+class _AnalysisDefaults(argparse.HelpFormatter):
+    """Help that states an option's default as the analysis function's signature has it (read
+    when the help is printed: the analyses import SALib and pandas, ~1 s). An option carries
+    ``analysis = (module, function, parameter, text for None)``."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        where = getattr(action, "analysis", None)
+        if where is None:
+            return super()._get_help_string(action) or ""
+        import importlib  # deferred with the analyses: only a printed help reads them
+        import inspect
+
+        module, function, name, none = where
+        value = inspect.signature(getattr(importlib.import_module(module), function)).parameters[name].default
+        return f"{text} (default: {none if value is None else value})"
+
+
+def _option(parser, flag: str, help: str, analysis: tuple[str, str, str] | tuple[str, str, str, str]) -> None:
+    """``--flag`` (an int, or the engine), its default ``analysis`` = (module, function, parameter[, text
+    for None]) shown by :class:`_AnalysisDefaults`."""
+    kind = {"choices": ENGINES} if flag == "--engine" else {"type": int}
+    action = parser.add_argument(flag, help=help, **kind)
+    action.analysis = (*analysis, "None")[:4]
+
+
 def add_parsers(sub) -> None:
     """The ``robustness`` and ``calibrate`` subcommands.
 
@@ -95,21 +121,26 @@ def add_parsers(sub) -> None:
     -------
     None
     """
-    default = "(default: the analysis function's)"
+    rob = ("hbrake.analysis.robustness", "store")
+    cal = ("hbrake.analysis.calibration", "store")
+    budget = ("hbrake.analysis.calibration", "Budget")
+    des = ("hbrake.analysis.design", "store")
     r = sub.add_parser(
         "robustness",
         help="the stored sweeps of the robustness chapter (make sweeps)",
         description="Morris per scenario, Sobol' on the influential inputs, the claims table over the "
         "plausible space (hbrake.analysis.robustness.store), with manifests.",
+        formatter_class=_AnalysisDefaults,
     )
     r.add_argument("--out", type=Path, default=SWEEPS_DIR, help="where it writes (default: %(default)s)")
-    r.add_argument("--n", type=int, help=f"samples of the plausible space (claims) {default}")
-    r.add_argument("--contrary-n", type=int, help=f"samples per contrary choice and per side space {default}")
-    r.add_argument("--workers", type=int, help=f"local worker processes {default}")
-    r.add_argument("--seed", type=int, help=f"the designs' seed {default}")
-    r.add_argument("--sobol-n", type=int, help=f"Saltelli base samples per scenario {default}")
-    r.add_argument("--engine", choices=ENGINES, help=f"the engine {default}")
-    r.add_argument("--morris-r", type=int, help="Morris trajectories (default: MORRIS_R)")
+    _option(r, "--n", "samples of the plausible space (claims)", (*rob, "n"))
+    _option(r, "--contrary-n", "samples per contrary choice and per side space", (*rob, "contrary_n"))
+    _option(r, "--workers", "local worker processes", (*rob, "workers"))
+    _option(r, "--seed", "the designs' seed", (*rob, "seed"))
+    _option(r, "--sobol-n", "Saltelli base samples per scenario", (*rob, "sobol_n"))
+    _option(r, "--engine", "the engine", (*rob, "engine"))
+    every = "hbrake.analysis.robustness.MORRIS_R, per scenario"
+    _option(r, "--morris-r", "Morris trajectories", (*rob, "morris_r", every))
     r.set_defaults(func=_cmd_robustness)
     c = sub.add_parser(
         "calibrate",
@@ -118,6 +149,7 @@ def add_parsers(sub) -> None:
         "sweeps (hbrake.analysis.calibration.store). A trial run into /tmp with a tiny budget: --out "
         "/tmp/cal --sweeps data/sweeps --workers 0 --max-nfev 1 --max-nfev-pair 1 --keep-options 0 "
         "--engine scipy.",
+        formatter_class=_AnalysisDefaults,
     )
     c.add_argument("--out", type=Path, default=SWEEPS_DIR, help="where it writes (default: %(default)s)")
     c.add_argument(
@@ -126,19 +158,20 @@ def add_parsers(sub) -> None:
         default=None,
         help="the stored Morris and claims sweeps it reads (default: --out)",
     )
-    c.add_argument("--workers", type=int, help=f"local worker processes, 0: in this process {default}")
-    c.add_argument("--engine", choices=ENGINES, help=f"the engine {default}")
-    c.add_argument("--max-nfev", type=int, help=f"iterations of a fit {default}")
-    c.add_argument("--max-nfev-pair", type=int, help=f"iterations of a pair's fit {default}")
-    c.add_argument("--keep-options", type=int, help=f"option sets fitted besides the defaults' {default}")
+    _option(c, "--workers", "local worker processes, 0: in this process", (*cal, "workers"))
+    _option(c, "--engine", "the engine", (*cal, "engine"))
+    _option(c, "--max-nfev", "iterations of a fit", (*budget, "max_nfev"))
+    _option(c, "--max-nfev-pair", "iterations of a pair's fit", (*budget, "max_nfev_pair"))
+    _option(c, "--keep-options", "option sets fitted besides the defaults'", (*budget, "keep_options"))
     c.set_defaults(func=_cmd_calibrate)
     d = sub.add_parser(
         "design-sweep",
         help="the stored sweep of the design chapter (make design-sweeps)",
         description="The hybrid over its design inputs (hbrake.analysis.design.store: Sobol' samples on "
         "the compiled engine), with its manifest.",
+        formatter_class=_AnalysisDefaults,
     )
     d.add_argument("--out", type=Path, default=SWEEPS_DIR, help="where it writes (default: %(default)s)")
-    d.add_argument("--n", type=int, help=f"samples, a power of 2 {default}")
-    d.add_argument("--workers", type=int, help=f"local worker processes, 0: in this process {default}")
+    _option(d, "--n", "samples, a power of 2", (*des, "n"))
+    _option(d, "--workers", "local worker processes, 0: in this process", (*des, "workers", "one per core"))
     d.set_defaults(func=_cmd_design_sweep)

@@ -743,3 +743,30 @@ def test_stored_sweeps_are_written_only_from_a_clean_checkout(monkeypatch, capsy
     assert sorted(p.stat().st_mtime_ns for p in sweeps.SWEEPS_DIR.iterdir()) == stored
     monkeypatch.setattr(_provenance, "git_commit", lambda **_: {"commit": "0" * 40, "dirty": False})
     sweeps._stored_guard(sweeps.SWEEPS_DIR)  # no exception
+
+
+@pytest.mark.parametrize("command", ["robustness", "calibrate", "design-sweep"])
+def test_stored_sweep_help_states_the_analysis_defaults(command, capsys):
+    """Each option's default in the help is the analysis function's (its signature), not a
+    placeholder: the number a reader gets without the option."""
+    import inspect
+
+    from hbrake.analysis import calibration, design, robustness
+
+    assert cli.main([command, "--help"]) == 0
+    help_text = " ".join(capsys.readouterr().out.split()).split(" options: ", 1)[1]
+    assert "analysis function's" not in help_text
+    functions = {
+        "robustness": [robustness.store],
+        "calibrate": [calibration.store, calibration.Budget],
+        "design-sweep": [design.store],
+    }[command]
+    stated = 0
+    for fn in functions:
+        for name, p in inspect.signature(fn).parameters.items():
+            flag = f"--{name.replace('_', '-')}"
+            if f"{flag} " in help_text and p.default is not None and not isinstance(p.default, Path):
+                own = help_text.split(f"{flag} ", 1)[1].split(" --", 1)[0]
+                assert f"(default: {p.default})" in own, (flag, own)
+                stated += 1
+    assert stated >= 1
