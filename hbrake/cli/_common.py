@@ -160,6 +160,8 @@ class _Output:
         path = Path(text)
         if path.is_dir():
             raise OutputError(f"{opt}: is a directory (give a file name)")
+        if option == "--csv" and path.suffix.lower() != ".csv" and not (path.exists() and not path.is_file()):
+            raise OutputError(f"{opt}: the name must end in .csv (or give '-' for standard output)")
         folder = path.parent
         if not folder.is_dir():
             raise OutputError(f"{opt}: folder '{folder}' does not exist (create it first)")

@@ -23,7 +23,8 @@ Exit status and messages (never a traceback):
 
 Output:
 
-* ``--csv PATH`` is checked before simulating: not empty, not a directory, its folder must
+* ``--csv PATH`` is checked before simulating: not empty, not a directory, named ``*.csv``
+  (unless it is a device or a FIFO), its folder must
   exist and be writable (a temporary file is created there at once). The CSV is written to
   that temporary file and renamed onto ``PATH`` only when complete, so a failed run or a full
   disk never leaves a partial file under ``PATH``. An existing non-regular file (a device

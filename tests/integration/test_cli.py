@@ -52,6 +52,7 @@ def _no_leftovers(folder: Path) -> None:
     [
         (["--csv", ""], "--csv '': empty path"),
         (["--csv", "   "], "empty path"),
+        (["--csv", "series.txt"], "--csv 'series.txt': the name must end in .csv"),
         (["--csv", "-", "--json"], "--csv - and --json both write to standard output"),
         (["--set", "plug.R_ext=abc", "--set", "plug.R_ext=5"], "--set 'plug.R_ext=abc': plug.R_ext = 'abc'"),
         (["--set", "plug.R_ext=5", "--set", "plug.R_ext=nan"], "plug.R_ext = nan is out of range"),
