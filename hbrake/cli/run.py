@@ -14,8 +14,9 @@ from hbrake.cli._common import (
     _settings,
     metric_text,
 )
-from hbrake.scenarios import entries
+from hbrake.scenarios import entries, resolve
 from hbrake.scenarios.metrics import BY_NAME
+from hbrake.scenarios.variants import overrides as variant_overrides
 
 
 def run_document(res, overrides: dict | None = None, engine: str = "scipy", variant: str = "thesis") -> dict:
@@ -49,6 +50,18 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy", vari
     }
 
 
+def _changed(args) -> str:
+    """``, changed by --set: KEY, ...``: the variant's own inputs that a ``--set`` gives another value."""
+    own = variant_overrides(args.variant, args.scenario)
+    given = _overrides(args.scenario, args.set)
+    keys = [
+        k
+        for k in own
+        if k in given and resolve(args.scenario, {k: given[k]})[k] != resolve(args.scenario, {k: own[k]})[k]
+    ]
+    return f", changed by --set: {', '.join(keys)}" if keys else ""
+
+
 def _cmd_run(args) -> int:
     _no_csv_with_json(args)
     overrides = _overrides(args.scenario, args.set, args.variant)
@@ -65,7 +78,7 @@ def _cmd_run(args) -> int:
     elif args.csv != "-":
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
-        named = "" if args.variant == "thesis" else f" (variant {args.variant})"
+        named = "" if args.variant == "thesis" else f" (variant {args.variant}{_changed(args)})"
         _print(
             "# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings)
         )

@@ -707,6 +707,13 @@ def test_variant_applies_its_overrides_and_set_goes_on_top(capsys):
 def test_variant_named_in_the_text_header(capsys):
     assert cli.main(["run", "plug", "--variant", "realisable"]) == 0
     assert capsys.readouterr().out.startswith("# plug (variant realisable): engine scipy")
+    argv = ["run", "regen", "--variant", "realisable", "--set", "foc.voltage_limit=off"]
+    assert cli.main(argv) == 0  # the variant's own input set otherwise: the header says so
+    assert capsys.readouterr().out.startswith(
+        "# regen (variant realisable, changed by --set: foc.voltage_limit): engine scipy"
+    )
+    assert cli.main([*argv[:-1], "foc.voltage_limit=on"]) == 0  # the same value: not a change
+    assert capsys.readouterr().out.startswith("# regen (variant realisable): engine scipy")
 
 
 def test_params_shows_the_variants_values(capsys):
