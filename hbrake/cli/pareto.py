@@ -89,10 +89,13 @@ def text(fr, frame) -> str:
         if fr.road == "none"
         else f"{c['wheel_lock']} locking the wheels on a {fr.road} road"
     )
+    rtol = frame.attrs["sweep"]["rtol"]
     return (
         f"{table}\n{c['front']} rows on the front of {c['candidates']} "
         f"({', '.join(str(o) for o in fr.objectives)}); left out of {c['rows']}: {c['failed']} failed, "
-        f"{lock}, {c['missing_objective']} missing an objective"
+        f"{lock}, {c['missing_objective']} missing an objective\n"
+        f"objectives shown at the precision of the sweep's tolerance (rtol {rtol:g}): rows that read "
+        "the same differ below it; the front is taken on the full values (--json, --csv)"
     )
 
 

@@ -42,7 +42,10 @@ def test_pareto_prints_writes_and_counts(small, tmp_path, capsys):
     assert cli.main(args) == 0
     assert len(out.read_text().splitlines()) == c["front"] + 1
     assert cli.main(["pareto", "hybrid", "--from", str(small), "--objectives", OBJ]) == 0
-    assert "rows on the front of" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "rows on the front of" in printed
+    rtol = frame.attrs["sweep"]["rtol"]
+    assert f"objectives shown at the precision of the sweep's tolerance (rtol {rtol:g})" in printed
 
 
 @pytest.mark.parametrize(
