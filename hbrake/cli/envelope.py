@@ -40,11 +40,16 @@ def _cmd_envelope(args) -> int:
             "over": key,
             "values": values,
             "runs": table.to_dict(orient="records"),
+            "failed": [{"value": x, "cause": cause} for x, cause in table.attrs["failed"].items()],
             "envelope": summary.to_dict(orient="index"),
         }
         _print(_dumps(doc))
     else:
         _print(_envelope_text(summary, key))
+        failed = table.attrs["failed"]
+        if failed:
+            _print(f"over the {len(values) - len(failed)} of {len(values)} runs that completed; failed:")
+            _print("\n".join(f"  {key} = {x:g}: {cause}" for x, cause in failed.items()))
     return EXIT_OK
 
 

@@ -778,3 +778,30 @@ def test_stored_sweep_help_states_the_analysis_defaults(command, capsys):
                 assert f"(default: {p.default})" in own, (flag, own)
                 stated += 1
     assert stated >= 1
+
+
+def test_envelope_reports_the_runs_that_failed_and_the_envelope_of_the_others(monkeypatch, capsys):
+    """A value whose run fails for a physical reason is named with its cause; the envelope is
+    that of the runs that completed (exit 0); where none completes, exit 1 in one line."""
+    from hbrake.analysis.sensitivity import scans
+
+    real = scans.scenarios.run
+
+    def run(scenario, overrides=None, **kw):
+        if float((overrides or {}).get("plug.switch_angle_deg", 0.0)) == 90.0:
+            raise SimulationError("simulation failed: at t = 0.2 s (a test's cause)")
+        return real(scenario, overrides, **kw)
+
+    monkeypatch.setattr(scans.scenarios, "run", run)
+    assert cli.main(["envelope", "plug", "--n", "2", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["failed"] == [{"value": 90.0, "cause": "simulation failed: at t = 0.2 s (a test's cause)"}]
+    assert doc["runs"][1]["torque_peak_braking_nm"] is None
+    assert doc["envelope"]["torque_peak_braking_nm"]["worst"] == doc["runs"][0]["torque_peak_braking_nm"]
+    assert cli.main(["envelope", "plug", "--n", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "over the 1 of 2 runs that completed; failed:" in out
+    assert "plug.switch_angle_deg = 90: simulation failed: at t = 0.2 s" in out
+    monkeypatch.setattr(scans.scenarios, "run", lambda *a, **k: run("plug", {"plug.switch_angle_deg": "90"}))
+    assert cli.main(["envelope", "plug", "--n", "2"]) == 1
+    assert "plug.switch_angle_deg = 0: simulation failed" in _one_line(capsys.readouterr().err)

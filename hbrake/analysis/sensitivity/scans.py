@@ -35,6 +35,7 @@ from hbrake.analysis.sensitivity.study import (
 )
 from hbrake.display import Number as N
 from hbrake.display import text
+from hbrake.errors import SimulationError
 from hbrake.model.battery import thesis_pack_aux, thesis_pack_main
 from hbrake.model.components import K_ALIGN
 from hbrake.model.control import regenerative_torque_limit
@@ -493,16 +494,31 @@ def envelope(
     Returns
     -------
     tuple of pandas.DataFrame
-        One row per value (the input and :data:`ENVELOPE_METRICS`), and the envelope: for
-        each metric the ``worst`` (largest magnitude), ``best`` (smallest), the ``default``
-        (the input at its register value) and the input values where worst and best occur.
+        One row per value (the input and :data:`ENVELOPE_METRICS`; NaN where the run failed
+        for a physical reason, its cause in ``table.attrs["failed"]``, value → message), and
+        the envelope over the runs that completed: for each metric the ``worst`` (largest
+        magnitude), ``best`` (smallest), the ``default`` (the input at its register value) and
+        the input values where worst and best occur.
+
+    Raises
+    ------
+    hbrake.errors.SimulationError
+        Where no value's run completed (the first value's cause), or the default's run fails.
     """
     base = dict(overrides or {})
-    rows = []
+    rows, failed = [], {}
     for x in values:
-        m = scenarios.run(scenario, {**base, key: repr(float(x))}).metrics
+        try:
+            m = scenarios.run(scenario, {**base, key: repr(float(x))}).metrics
+        except SimulationError as exc:
+            failed[float(x)] = str(exc)
+            m = dict.fromkeys(ENVELOPE_METRICS, math.nan)
         rows.append({key: float(x), **{n: m[n] for n in ENVELOPE_METRICS}})
+    if len(failed) == len(rows):
+        first = next(iter(failed.items()), None)
+        raise SimulationError(f"{key} = {first[0]:g}: {first[1]}" if first else f"{key}: no value given")
     table = pd.DataFrame(rows)
+    table.attrs["failed"] = failed
     default = scenarios.run(scenario, base).metrics
     summary = []
     for n in ENVELOPE_METRICS:
