@@ -24,10 +24,10 @@ from hbrake.chapters.derivations_ledger import Ledger, Section, glue_value, say
 from hbrake.display import Number as N
 from hbrake.model.control import (
     CurrentRegulatorGains,
-    _power_coefficients,
     break_even_speed,
     i_ds_command,
     i_qs_command,
+    power_coefficients,
     power_torque_limit,
     regenerative_torque_limit,
     regulator_voltages,
@@ -691,7 +691,7 @@ def power_bound(p50, lambda_dr: float) -> dict:
     ------
     AssertionError
         If a step fails or ``hbrake.model.control``'s ``power_torque_limit``,
-        ``break_even_speed`` or ``_power_coefficients`` differ from the derivation.
+        ``break_even_speed`` or ``power_coefficients`` differ from the derivation.
     """
     Rs, wm = sp.symbols("R_s omega_m", positive=True)
     pp = P / 2
@@ -731,7 +731,7 @@ def power_bound(p50, lambda_dr: float) -> dict:
         assert np.all(f_P(T[inside], w) <= 1e-9 * abs(lo * w)) and np.all(f_P(T[~inside], w) > 0.0)
         assert np.all(f_P(np.linspace(-700.0, 0.0, 701), 0.99 * w_be_num) > 0.0)  # below: none
     # the package
-    pa, pc = _power_coefficients(lambda_dr, p50.P, p50.R_s, p50.R_r, p50.L_r, p50.L_m)
+    pa, pc = power_coefficients(lambda_dr, p50.P, p50.R_s, p50.R_r, p50.L_r, p50.L_m)
     assert math.isclose(pa, a_num, rel_tol=1e-13) and math.isclose(pc, c_num, rel_tol=1e-13)
     w_pkg = break_even_speed(lambda_dr, p50.P, p50.R_s, p50.R_r, p50.L_r, p50.L_m)
     assert math.isclose(w_pkg, w_be_num, rel_tol=1e-13)

@@ -242,13 +242,30 @@ D_FLOOR = 1e-18
 less than 1e-9 rad/s / 2a)."""
 
 
-def _power_coefficients(lambda_dr, P: float, R_s: float, R_r: float, L_r: float, L_m: float):
+def power_coefficients(lambda_dr, P: float, R_s: float, R_r: float, L_r: float, L_m: float):
     """``(a, c)`` of the steady input power ``P_in = a T_e² + omega_m T_e + c`` (W).
 
     Under rotor-flux orientation (eqs 3.3, 3.7, 3.8, ``i_dr = 0``, ``i_qr = −L_m/L_r i_qs``)
     the copper losses are ``3/2 R_s (i_qs² + i_ds²) + 3/2 R_r i_qr²``:
     ``a = 8 (R_s L_r²/L_m² + R_r) / (3 P² lambda_dr²)`` (the torque's share) and
-    ``c = 3/2 R_s lambda_dr²/L_m²`` (the flux current's stator loss).
+    ``c = 3/2 R_s lambda_dr²/L_m²`` (the flux current's stator loss). Derived in
+    :func:`hbrake.chapters.derivations_braking.power_bound`.
+
+    Parameters
+    ----------
+    lambda_dr : float
+        Rotor flux linkage (Wb).
+    P : float
+        Poles.
+    R_s, R_r : float
+        Stator and rotor resistances (Ω).
+    L_r, L_m : float
+        Rotor and magnetising inductances (H).
+
+    Returns
+    -------
+    tuple of float
+        ``a`` (W/(N·m)²) and ``c`` (W).
     """
     lam2 = lambda_dr * lambda_dr
     a = 8.0 * (R_s * L_r * L_r / (L_m * L_m) + R_r) / (3.0 * P * P * lam2)
@@ -258,7 +275,7 @@ def _power_coefficients(lambda_dr, P: float, R_s: float, R_r: float, L_r: float,
 def power_torque_limit(lambda_dr, omega_m, P: float, R_s: float, R_r: float, L_r: float, L_m: float):
     """Largest braking torque (N·m, ≥ 0) whose steady input power is not positive.
 
-    ``P_in = a T_e² + omega_m T_e + c ≤ 0`` (``a``, ``c``: ``_power_coefficients``) holds between the
+    ``P_in = a T_e² + omega_m T_e + c ≤ 0`` (``a``, ``c``: ``power_coefficients``) holds between the
     roots of the quadratic; the braking torque is bounded by the larger magnitude,
     ``(omega_m + sqrt(omega_m² − 4 a c)) / (2 a)``. Below the break-even speed
     (:func:`break_even_speed`) there is no such torque: the bound is then held at its value
@@ -285,7 +302,7 @@ def power_torque_limit(lambda_dr, omega_m, P: float, R_s: float, R_r: float, L_r
         The bound (N·m), ≥ 0.
     """
     xp = namespace(lambda_dr, omega_m)
-    a, c = _power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
+    a, c = power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
     w = xp.maximum(omega_m, 0.0)
     # The discriminant floored at D_FLOOR, not 0 (and the floor's root taken off again): the
     # square root's slope stays finite, so the compiled path's Jacobian has no inf·0 below the
@@ -314,7 +331,7 @@ def break_even_speed(lambda_dr, P: float, R_s: float, R_r: float, L_r: float, L_
         The speed (mechanical rad/s).
     """
     xp = namespace(lambda_dr)
-    a, c = _power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
+    a, c = power_coefficients(lambda_dr, P, R_s, R_r, L_r, L_m)
     return 2.0 * xp.sqrt(a * c)
 
 

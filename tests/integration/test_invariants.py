@@ -177,7 +177,7 @@ def test_peaks_are_located_on_the_solution(monkeypatch):
 
 @pytest.mark.parametrize("case", POWER_BOUND)
 def test_power_bound_keeps_the_input_power_negative(case):
-    from hbrake.model.control import _power_coefficients, break_even_speed
+    from hbrake.model.control import break_even_speed, power_coefficients
 
     res = result(case)
     m = res.metrics
@@ -193,7 +193,7 @@ def test_power_bound_keeps_the_input_power_negative(case):
     # While the main motor brakes with at least the smaller root of P_in = 0 (product of the
     # roots c/a over the larger one), the bound keeps P_in <= 0. Below that torque (the few ms
     # the speed loop needs to reverse the torque at the brake) no bound could.
-    a, c = _power_coefficients(main.lambda_dr_star, *args)
+    a, c = power_coefficients(main.lambda_dr_star, *args)
     w = electric.omega_m_rad_s.to_numpy()
     T_low = 2.0 * c / (w + np.sqrt(np.maximum(w * w - 4.0 * a * c, 0.0)))
     band = electric[-electric.T_e_main_Nm.to_numpy() >= T_low]
