@@ -271,8 +271,10 @@ REFINE_XATOL = 1e-9
 REFINE_LEVELS = 6
 """Bound on the levels of the peak search (each shrinks the bracket ~64 times)."""
 REFINE_GAIN = 1e-9
-"""Relative gain of a level below which the peak search stops: at a smooth extreme the
-next level's gain is ~64² times smaller still."""
+"""Relative gain below which the peak search stops: the gain of the level just run, or that
+predicted for the next one from the last two (``gain² / previous gain``: at a smooth extreme
+each level gains ~64² times less than the one before, at a kink ~64 times less), an order
+below the reference path's ``rtol``."""
 
 
 Search = tuple[Segment, str, float, float, float]
@@ -310,12 +312,14 @@ def _samples(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return t
 
 
-def _grid_mins(searches: list[Search]) -> list[float]:
+def _grid_mins(searches: list[Search], start: list[float] | None = None) -> list[float]:
     """Least value of each search: its bracket is sampled at :data:`REFINE_POINTS` times, then
     narrowed to the neighbours of the least sample, until it is :data:`REFINE_XATOL` wide or
-    a level gains less than :data:`REFINE_GAIN` (the value's error falls with the square of
-    the width at a smooth extreme; the least sample seen is kept, so a peak at an end of the
-    bracket is found too).
+    a level gains, or the next is predicted to gain, less than :data:`REFINE_GAIN` (the value's
+    error falls with the square of the width at a smooth extreme; the least sample seen is kept,
+    so a peak at an end of the bracket is found too). ``start``: each search's value before the
+    first level (the output grid's extreme, whose gain the first level's is measured against;
+    default none, ``inf``).
 
     The searches run level by level together: at each level, one dense-output evaluation per
     segment and one drive evaluation for all segments of one structure (:func:`_evaluate`;
@@ -323,7 +327,8 @@ def _grid_mins(searches: list[Search]) -> list[float]:
     every search (each search samples the same times and gets the same values as on its
     own).
     """
-    best = [math.inf] * len(searches)
+    best = [math.inf] * len(searches) if start is None else list(start)
+    gains: list[float] = [math.nan] * len(searches)
     brackets = [(lo, hi) for *_, lo, hi in searches]
     active = list(range(len(searches)))
     flat: dict[int, tuple] = {}
@@ -351,10 +356,13 @@ def _grid_mins(searches: list[Search]) -> list[float]:
             if nan[n].all():
                 continue
             t, j = ts[n], int(least[n])
-            gain, best[i] = best[i] - float(values[n, j]), min(best[i], float(values[n, j]))
+            gain, best[i] = max(best[i] - float(values[n, j]), 0.0), min(best[i], float(values[n, j]))
             lo, hi = t[max(j - 1, 0)], t[min(j + 1, t.size - 1)]
             brackets[i] = (lo, hi)
-            if not (hi - lo <= REFINE_XATOL or gain <= REFINE_GAIN * abs(best[i])):
+            enough = REFINE_GAIN * abs(best[i])
+            prev, gains[i] = gains[i], gain
+            predicted = gain * gain / prev if prev > 0.0 and math.isfinite(prev) else math.inf
+            if not (hi - lo <= REFINE_XATOL or gain <= enough or predicted <= enough):
                 still.append(i)
         active = sorted(still)
         if not active:
@@ -446,7 +454,9 @@ class Peaks:
     def locate(self) -> None:
         """Run every recorded search (together)."""
         keys = list(self.recorded)
-        self.located = dict(zip(keys, _grid_mins([self._search(k) for k in keys]), strict=True))
+        grid = {key: key[2] * best for best, key in self.grid.values() if key is not None}
+        found = _grid_mins([self._search(k) for k in keys], [grid[k] for k in keys])
+        self.located = dict(zip(keys, found, strict=True))
 
 
 # --- the energy ledger -------------------------------------------------------------

@@ -121,3 +121,23 @@ def test_samples_are_linspaces():
     for a, b in ((lo, hi), (np.append(lo, 5e-324), np.append(hi, 5e-324))):  # the last: a zero step
         expected = np.array([np.linspace(x, y, REFINE_POINTS) for x, y in zip(a, b, strict=True)])
         np.testing.assert_array_equal(_samples(a, b), expected)
+
+
+def test_from_the_grid_a_smooth_trough_takes_two_levels_to_the_gain_bound(monkeypatch):
+    """Started from the output grid's value, the search at a smooth extreme stops after two
+    levels (the second's gain, squared over the first's, predicts the third's below
+    REFINE_GAIN), with the value within REFINE_GAIN of the true trough."""
+    from hbrake.scenarios import output
+
+    levels = []
+    samples = output._samples
+    monkeypatch.setattr(output, "_samples", lambda lo, hi: levels.append(lo.size) or samples(lo, hi))
+    lo, hi = T_PEAK - 5e-4, T_PEAK + 5e-4  # two steps of a 0.5 ms grid, the trough inside
+    grid = float(_oscillation(np.array([T_PEAK - 3e-4]))[0])
+    found = _grid_mins([(_segment(_oscillation), "T_e_total_Nm", 1.0, lo, hi)], [grid])[0]
+    assert len(levels) == 2
+    assert abs(found + 500.0) <= output.REFINE_GAIN * 500.0
+    # From no start value the first level's gain is unbounded: a third level runs.
+    levels.clear()
+    alone = _grid_min(_segment(_oscillation), "T_e_total_Nm", 1.0, lo, hi)
+    assert len(levels) >= 3 and alone <= found
