@@ -42,15 +42,21 @@ import math
 import os
 import sys
 import time
+from typing import TYPE_CHECKING
 
-import pandas as pd
+if TYPE_CHECKING:
+    import pandas as pd
 
-from hbrake.analysis import sweep
-from hbrake.solve.simulate import ENGINES
+# Nothing else at the top: each spawned worker runs this script's top level again (as
+# ``__mp_main__``), so an import here would be one more import in every worker's start (pandas:
+# 0.31 s), which the ``hbrake sweep`` command's workers do not pay; hbrake, pandas and distributed
+# are imported in the functions.
 
 
 def _serial(**kw) -> tuple[pd.DataFrame, float]:
     """The serial run with this process pinned to one core (lifted afterwards)."""
+    from hbrake.analysis import sweep
+
     cpus = os.sched_getaffinity(0)
     os.sched_setaffinity(0, {min(cpus)})
     print("serial (one core):", file=sys.stderr)
@@ -65,6 +71,8 @@ def _serial(**kw) -> tuple[pd.DataFrame, float]:
 def _on_cluster(workers: int, **kw) -> tuple[pd.DataFrame, dict, list[dict]]:
     """The sweep on a local cluster started here; its phases' times and the task stream."""
     from distributed import Client, get_task_stream
+
+    from hbrake.analysis import sweep
 
     print(f"{workers} workers:", file=sys.stderr)
     t0 = time.perf_counter()
@@ -105,6 +113,11 @@ def _stream(data: list[dict], w0: float, w1: float) -> dict:
 
 def main() -> None:
     """Run the benchmark and print its table."""
+    import pandas as pd
+
+    from hbrake.analysis import sweep
+    from hbrake.solve.simulate import ENGINES
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=1000, help="samples (default 1000)")
     p.add_argument("--scenario", default="hybrid")
@@ -117,6 +130,7 @@ def main() -> None:
         help="varied (default: every input, the choices too) or defaults (the choices held at their "
         "defaults: one drive structure, one compilation on the compiled engine)",
     )
+    p.add_argument("--chunk", type=int, default=None, help="samples per task (default: sweep.chunk_size)")
     args = p.parse_args()
     common = {
         "scenario": args.scenario,
@@ -127,7 +141,8 @@ def main() -> None:
     }
     if args.options == "defaults":
         common["vary"] = [f.name for f in sweep.factors(args.scenario) if not f.levels]
-    chunk = sweep.chunk_size(args.n)
+    chunk = sweep.chunk_size(args.n) if args.chunk is None else args.chunk
+    common["chunk"] = chunk
     tasks = math.ceil(args.n / chunk)
     print(
         f"hbrake sweep benchmark: {args.scenario}, lhs, {args.n} samples, {args.engine} engine, "

@@ -58,7 +58,17 @@ import pandas as pd
 
 from hbrake import _provenance, scenarios
 from hbrake._validate import file_mode
+from hbrake.analysis import _sweep_task
 from hbrake.analysis._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
+from hbrake.analysis._sweep_task import (  # noqa: F401 - LOCAL, _worker_name, dask_setup: re-exported
+    LOCAL,
+    STATUS_FAILED,
+    STATUS_OK,
+    _one_line,
+    _worker_name,
+    dask_setup,
+    run_chunk,
+)
 from hbrake.errors import ParameterError
 from hbrake.scenarios import metrics
 from hbrake.solve.simulate import DEFAULT_RTOL, ENGINES
@@ -104,9 +114,6 @@ def chunk_size(samples: int) -> int:
 
 
 FORMATS = (".parquet", ".csv")
-STATUS_OK, STATUS_FAILED = "ok", "failed"
-LOCAL = "local"
-"""The ``worker`` of a sample run in this process (``workers=0``)."""
 
 
 class Interrupted(KeyboardInterrupt):
@@ -137,73 +144,6 @@ def journal_path(out: Path) -> Path:
 
 
 # --- one task ---------------------------------------------------------------------------
-
-
-def _one_line(exc: BaseException) -> str:
-    return f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-
-
-def _worker_name() -> str:
-    """The Dask worker running this task, or :data:`LOCAL` (a worker process has imported
-    ``distributed``; this process, not having, is no worker and needs no import of it, ~0.3 s)."""
-    if "distributed" not in sys.modules:
-        return LOCAL
-    try:
-        # deferred: distributed adds ~0.5 s to an import (benchmarks/imports.py); only a cluster run needs it
-        from distributed import get_worker
-
-        w = get_worker()
-    except (ImportError, ValueError):
-        return LOCAL
-    return str(w.name) if w.name is not None else str(w.address)
-
-
-def run_chunk(
-    scenario: str, samples: list[tuple[int, dict]], fixed: dict, engine: str, rtol: float
-) -> list[dict]:
-    """Run the samples of one chunk; every exception of a sample becomes a ``failed`` row.
-
-    Parameters
-    ----------
-    scenario : str
-        ``plug``, ``regen`` or ``hybrid``.
-    samples : list of (int, dict)
-        Sample index and its inputs ``{SECTION.KEY: value}``.
-    fixed : dict
-        The ``--set`` inputs, applied to every sample.
-    engine : str
-        Passed to :func:`hbrake.scenarios.run <hbrake.scenarios.runner.run>`, with ``rtol``: each sample
-        runs on its own, so
-        that a row does not depend on the chunk it is in.
-
-    Returns
-    -------
-    list of dict
-        Per sample: ``sample``, ``status``, ``cause``, the metrics, ``wall_s``, ``worker``.
-    """
-    worker = _worker_name()
-    out = []
-    for k, inputs in samples:
-        start = time.perf_counter()
-        row = _row(_run_one(scenario, {**fixed, **inputs}, rtol, engine))
-        out.append({"sample": k, **row, "wall_s": time.perf_counter() - start, "worker": worker})
-    return out
-
-
-def _row(result) -> dict:
-    """The status, cause and metrics of one sample's result or exception."""
-    if isinstance(result, BaseException):
-        return {"status": STATUS_FAILED, "cause": _one_line(result)}
-    return {"status": STATUS_OK, "cause": "", **result.metrics}
-
-
-def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
-    """``run()`` of one sample, or the exception that ended it (a failed sample is a row with
-    its cause, never a lost sweep)."""
-    try:
-        return scenarios.run(scenario, inputs, rtol=rtol, engine=engine)
-    except Exception as exc:  # noqa: BLE001 - returned, becomes the row's cause
-        return exc
 
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
@@ -437,25 +377,6 @@ def _workers_ignore_ctrl_c():
         signal.signal(signal.SIGINT, previous)
 
 
-def dask_setup(worker) -> None:
-    """Dask's preload hook, run by each local worker process as it starts
-    (``preload=["hbrake.analysis.sweep"]`` in :func:`local_cluster`; it also imports this module there,
-    before the first task): the process, all its threads, is pinned to one CPU, ``name``
-    modulo the CPUs it may use (Linux; elsewhere, or for a worker not named by a number,
-    nothing). Why: measured with the compiled engine of the time (JAX, whose CPU client sized
-    its thread pool by the CPUs the process may use; removed since), two unpinned worker
-    processes on 2 cores took 157 ms a hybrid sample, one pinned worker 97 ms (80 samples). The
-    scipy path is not changed by it (1.20 s a sample pinned or not, measured); IDAKLU runs one
-    thread (``num_threads`` 1) and was not measured unpinned."""
-    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_setaffinity") else []
-    if not cpus or not isinstance(worker.name, int):
-        return
-    cpu = {cpus[worker.name % len(cpus)]}
-    for tid in os.listdir("/proc/self/task"):
-        with contextlib.suppress(OSError):  # a thread that ended meanwhile
-            os.sched_setaffinity(int(tid), cpu)
-
-
 CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
@@ -485,7 +406,8 @@ def local_cluster(workers: int):
     spawned (a clean interpreter: a fork would copy the locks this process's threads hold,
     dask/distributed#3555), started with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without
     the workers' statistical profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU
-    (:func:`dask_setup`)."""
+    (:func:`hbrake.analysis._sweep_task.dask_setup`, the preload: the workers import that module,
+    not this one with pandas)."""
     # deferred: dask adds ~0.2 s to an import (benchmarks/imports.py); only a cluster run needs it
     import dask
     from distributed import LocalCluster
@@ -500,7 +422,7 @@ def local_cluster(workers: int):
                 processes=True,
                 dashboard_address=":0",  # any free port: the default 8787 may be taken
                 silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
-                preload=[__name__],  # dask_setup: each worker pinned to a CPU
+                preload=[_sweep_task.__name__],  # dask_setup: each worker pinned to a CPU
             )
     except BaseException:  # e.g. Ctrl-C just after the start: the workers are not left behind
         if cluster is not None:

@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 
 from hbrake import cli
-from hbrake.analysis import sweep
+from hbrake.analysis import _sweep_task, sweep
 from hbrake.errors import ParameterError
 from hbrake.scenarios import metrics
 
@@ -341,6 +341,37 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
     assert doc["status"] == "complete" and doc["failed"] == 8
 
 
+AT_CLOSE = """
+import atexit, sys
+from hbrake.analysis import _sweep_task
+class Torn:
+    def __del__(self):
+        print("torn down", flush=True)
+kept = Torn()
+atexit.register(print, "exit function", flush=True)
+if sys.argv[1:] == ["teardown"]:
+    _sweep_task.dask_teardown(None)
+print("closed", flush=True)
+"""
+"""A process with an exit function and an object that the interpreter's teardown deletes."""
+
+
+@pytest.mark.parametrize("hook", [False, True])
+def test_a_closed_worker_runs_its_exit_functions_and_skips_the_teardown(hook):
+    # dask_teardown (the preload's hook at a local worker's close): the exit functions
+    # registered before run, the standard streams are flushed, the interpreter's teardown
+    # (0.15-0.26 s measured) is skipped; exit status 0.
+    done = subprocess.run(
+        [sys.executable, "-c", AT_CLOSE, *(["teardown"] if hook else [])],
+        env=_env(),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    expected = ["closed", "exit function"] + ([] if hook else ["torn down"])
+    assert (done.returncode, done.stdout.splitlines()) == (0, expected), done.stderr
+
+
 def _cpus_of_threads(dask_worker) -> tuple:
     """The worker's name, the CPU sets of its threads and of a thread started now."""
     box: dict = {}
@@ -356,27 +387,38 @@ def _tick_ms(dask_worker=None, dask_scheduler=None) -> float:
 
 
 def _probe() -> object:
-    return getattr(sys.modules.get("hbrake.analysis.sweep"), "_fork_probe", None)
+    return getattr(sys.modules.get("hbrake.analysis._sweep_task"), "_fork_probe", None)
+
+
+def _imported() -> dict:
+    return {m: m in sys.modules for m in ("hbrake.analysis._sweep_task", "hbrake.analysis.sweep", "pandas")}
 
 
 def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned(monkeypatch):
+    import cloudpickle
     import dask
     from distributed import Client
 
     before = signal.getsignal(signal.SIGINT)
     cpus = sorted(os.sched_getaffinity(0))
     token = object().__repr__()
-    monkeypatch.setattr(sweep, "_fork_probe", token, raising=False)  # a forked worker would see it
+    monkeypatch.setattr(_sweep_task, "_fork_probe", token, raising=False)  # a forked worker would see it
+    # The probes go by value: imported by name in a worker, this module would import pandas there.
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
     cluster = sweep.local_cluster(2)
     try:
         with Client(cluster) as client:
             probes = client.run(_probe)
+            imported = client.run(_imported)
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
             ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
             trim = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
             ticks = {*client.run(_tick_ms).values(), client.run_on_scheduler(_tick_ms)}
             pinned = list(client.run(_cpus_of_threads).values())
         assert set(probes.values()) == {None}  # spawned: a clean interpreter
+        # the preload is the task's module, without pandas (0.31 s of each worker's start)
+        no_pandas = {"hbrake.analysis._sweep_task": True, "hbrake.analysis.sweep": False, "pandas": False}
+        assert list(imported.values()) == [no_pandas, no_pandas]
         assert set(flags.values()) == {False} and set(ignored.values()) == {True}
         assert set(trim.values()) == {os.environ.get("MALLOC_TRIM_THRESHOLD_")}  # Dask's 65536 not set
         assert ticks == {1000.0}  # the scheduler's and the workers' event-loop tick: every second
@@ -385,5 +427,6 @@ def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and
             assert threads == {frozenset({cpus[name % len(cpus)]})} and later == {cpus[name % len(cpus)]}
     finally:
         cluster.close()
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
     assert signal.getsignal(signal.SIGINT) is before  # this process: restored
     assert sorted(os.sched_getaffinity(0)) == cpus  # and not pinned
