@@ -90,10 +90,14 @@ __all__ = [
 
 CHUNK = 8
 """Most samples per task (the chunks do not depend on the number of workers)."""
-MIN_TASKS = 8
-"""Fewest tasks a sweep of at least this many samples is cut into: each of two workers then
-gets several, and the last chunks even out (24 hybrid samples in chunks of 8 landed 2 + 1 on
-two workers)."""
+MIN_TASKS = 48
+"""Fewest tasks a sweep of at least this many samples is cut into (a sweep of fewer runs one
+sample a task). Why: the last task ends the sweep, so on two workers the other worker may wait
+up to a task at the end; at 48 tasks that is at most 1/24 of a worker's share, and a hybrid
+sample takes 50–270 ms on the scipy engine (measured), so a small sweep runs one sample a task.
+A task costs ~1 ms of Dask's time between tasks (``benchmarks/sweep.py``: the task stream's
+gap). The former 8 tasks (24 hybrid samples in chunks of 3) left 0.3–0.7 s of the two workers'
+time idle at the end (measured, summed over the workers)."""
 
 
 def chunk_size(samples: int) -> int:

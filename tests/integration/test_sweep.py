@@ -27,7 +27,7 @@ from hbrake.scenarios import metrics
 ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
 SPEC = ("plug", "lhs", 24, 3)
-"""The sweep compared across engines: 24 samples, 8 chunks of 3 (:func:`hbrake.analysis.sweep.chunk_size`)."""
+"""The sweep compared across engines: 24 samples, one a chunk (:func:`hbrake.analysis.sweep.chunk_size`)."""
 AT_A_TERMINAL = [
     sys.executable,
     "-c",
@@ -63,7 +63,7 @@ def test_serial_table(serial):
         "wall_s",
         "worker",
     ]
-    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == [k // 3 for k in range(24)]
+    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == list(range(24))
     assert (serial.status == "ok").all() and (serial.cause == "").all() and (serial.worker == "local").all()
     assert (serial.wall_s > 0).all()
     assert serial["ledger_residual"].max() <= 1e-6  # every sample a physical run
@@ -73,9 +73,10 @@ def test_serial_table(serial):
 
 
 def test_chunk_size_from_the_sample_count_only(serial):
-    # Enough tasks for two workers to get several each, at most CHUNK samples a task.
-    assert [sweep.chunk_size(n) for n in (1, 7, 8, 9, 24, 56, 57, 64, 1000)] == [1, 1, 1, 2, 3, 7, 8, 8, 8]
-    assert serial.attrs["sweep"]["chunk"] == 3
+    # At least MIN_TASKS tasks (one sample a task below), at most CHUNK samples a task.
+    sizes = (1, 7, 24, 48, 49, 96, 97, 336, 337, 384, 385, 1000)
+    assert [sweep.chunk_size(n) for n in sizes] == [1, 1, 1, 1, 2, 2, 3, 7, 8, 8, 8, 8]
+    assert serial.attrs["sweep"]["chunk"] == 1
 
 
 def test_failed_sample_is_a_row_with_its_cause():
@@ -289,6 +290,17 @@ def test_same_table_serial_local_cluster_and_external_scheduler(serial, external
     for other in (local, remote):
         pd.testing.assert_frame_equal(SAME(other), SAME(serial), check_exact=True)
     assert set(local.worker) <= {"0", "1"} and set(remote.worker) <= {"w1", "w2"}
+
+
+@pytest.mark.slow
+def test_chunks_of_the_rule_and_the_table_the_same_on_0_1_and_2_workers():
+    # 50 samples: chunks of 2 (MIN_TASKS), whatever the workers, and so is the whole table.
+    tables = [sweep.run("plug", "lhs", 50, 5, workers=k) for k in (0, 1, 2)]
+    assert list(tables[0]["chunk"]) == [k // 2 for k in range(50)]
+    for other in tables[1:]:
+        assert other.attrs["sweep"] == tables[0].attrs["sweep"]
+        pd.testing.assert_frame_equal(SAME(other), SAME(tables[0]), check_exact=True)
+    assert set(tables[1].worker) == {"0"} and set(tables[2].worker) == {"0", "1"}
 
 
 @pytest.mark.slow
