@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import multiprocessing
 import os
 import sys
 import time
@@ -136,12 +137,16 @@ def dask_teardown(worker) -> None:
     casadi takes 0.15–0.26 s (measured, one core), which every sweep on local workers waited
     for in the cluster's close.
 
+    Only in a process started by another (a nanny's worker process): a worker run in the
+    calling process (``processes=False``) leaves that process's exit as it is.
+
     Parameters
     ----------
     worker : distributed.Worker
         The worker closing.
     """
-    atexit.register(_exit_at_once)
+    if multiprocessing.parent_process() is not None:
+        atexit.register(_exit_at_once)
 
 
 def _exit_at_once() -> None:

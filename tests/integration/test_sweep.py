@@ -354,33 +354,57 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
 
 
 AT_CLOSE = """
-import atexit, sys
+import atexit, multiprocessing, sys
 from hbrake.analysis import _sweep_task
+
+
 class Torn:
     def __del__(self):
         print("torn down", flush=True)
-kept = Torn()
-atexit.register(print, "exit function", flush=True)
-if sys.argv[1:] == ["teardown"]:
-    _sweep_task.dask_teardown(None)
-print("closed", flush=True)
+
+
+def close(hook):
+    global kept
+    kept = Torn()
+    atexit.register(print, "exit function", flush=True)
+    if hook:
+        _sweep_task.dask_teardown(None)
+    print("closed", flush=True)
+
+
+if __name__ == "__main__":
+    child = multiprocessing.get_context("spawn").Process(target=close, args=(sys.argv[1] == "child",))
+    child.start()
+    child.join()
+    print("exit status", child.exitcode, flush=True)
+    if sys.argv[1] == "parent":  # a process started by nobody: its exit is left as it is
+        close(True)
 """
-"""A process with an exit function and an object that the interpreter's teardown deletes."""
+"""A child process (spawned, as a local worker is) with an exit function and an object that the
+interpreter's teardown deletes; ``parent``: the same in the starting process."""
 
 
-@pytest.mark.parametrize("hook", [False, True])
-def test_a_closed_worker_runs_its_exit_functions_and_skips_the_teardown(hook):
-    # dask_teardown (the preload's hook at a local worker's close): the exit functions
-    # registered before run, the standard streams are flushed, the interpreter's teardown
-    # (0.15-0.26 s measured) is skipped; exit status 0.
+@pytest.mark.parametrize(
+    "where, expected",
+    [
+        ("none", ["closed", "exit function", "torn down", "exit status 0"]),
+        ("child", ["closed", "exit function", "exit status 0"]),
+        (
+            "parent",
+            ["closed", "exit function", "torn down", "exit status 0", "closed", "exit function", "torn down"],
+        ),
+    ],
+)
+def test_a_closed_worker_runs_its_exit_functions_and_skips_the_teardown(tmp_path, where, expected):
+    # dask_teardown (the preload's hook at a local worker's close), in a worker process: the exit
+    # functions registered before run, the standard streams are flushed, the interpreter's
+    # teardown (0.15-0.26 s measured) is skipped; exit status 0. In a process no one started:
+    # nothing changes.
+    script = tmp_path / "at_close.py"
+    script.write_text(AT_CLOSE, encoding="utf-8")
     done = subprocess.run(
-        [sys.executable, "-c", AT_CLOSE, *(["teardown"] if hook else [])],
-        env=_env(),
-        capture_output=True,
-        text=True,
-        timeout=60,
+        [sys.executable, str(script), where], env=_env(), capture_output=True, text=True, timeout=60
     )
-    expected = ["closed", "exit function"] + ([] if hook else ["torn down"])
     assert (done.returncode, done.stdout.splitlines()) == (0, expected), done.stderr
 
 
