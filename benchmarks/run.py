@@ -20,8 +20,10 @@ Issue 21's targets: the ``idaklu`` engine's whole ``run()`` and the Python aroun
 apart), best of 5 in a fresh process, with generated C
 (pinned and in an ordinary, unpinned process) and on CasADi's virtual machine (``CC`` naming no
 compiler); a hybrid sweep of 1,000 samples on one core (``HBRAKE_SWEEP_RUNS``; 100 with
-``--quick``), generated C and VM; the small sweep (``benchmarks/sweep.py --n 24``: one worker
-against two, the cluster's start); the start-up of fresh ``hbrake`` processes (median of 5).
+``--quick``), generated C and VM; the small sweep (``benchmarks/sweep.py --n 24 --rounds 3``: one
+worker against two, the median of 3 alternated rounds, the cluster's start; and ``--n 384
+--no-serial``, the issue's workload: one worker ~46 s, its 45.9 s baseline); the start-up of
+fresh ``hbrake`` processes (median of 5).
 At the end every target is printed beside its measured value.
 
 The whole benchmark runs on one core (``sched_setaffinity``; the unpinned measurements in
@@ -368,36 +370,38 @@ def sweep_one_core() -> None:
     print(f"  load average at the end: {os.getloadavg()[0]:.2f}")
 
 
-def small_sweep() -> None:
-    """24 hybrid samples on the scipy engine, one worker against two (``benchmarks/sweep.py``)."""
-    print("\nsmall sweep: benchmarks/sweep.py --n 24 (scipy engine), unpinned:", flush=True)
+SMALL_SWEEP = (("24", "3"), ("384", "1"))
+"""The small sweep's runs of ``benchmarks/sweep.py``: 24 hybrid samples (issue 21's target), the
+1-worker and 2-worker runs alternated 3 times (median ratio: this machine's speed moves by up
+to ±25 % within seconds), and the issue's own workload, 384 samples (one worker ~46 s, as the
+45.9 s of the issue's baseline; without the serial run), once."""
 
-    out = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "sweep.py"), "--n", "24"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=True,
-        preexec_fn=_unpin,
-    ).stdout
-    print("  " + out.strip().replace("\n", "\n  "))
-    for line in out.splitlines():
-        if line.startswith("speedup (1-worker"):
-            _target(
-                "small sweep: 24 hybrid samples, 2 workers vs 1 (scipy)",
-                "x",
-                float(line.split()[-1][:-1]),
-                1.7,
-            )
-        if line.startswith("speedup (serial"):
-            _target(
-                "small sweep: 24 hybrid samples, 2 workers vs serial (scipy)",
-                "x",
-                float(line.split()[-1][:-1]),
-                1.7,
-            )
-        if line.startswith("2 workers: cluster start"):
-            _target("small sweep: fixed cluster start", "s", float(line.split()[4]), 4.0)
+
+def small_sweep() -> None:
+    """Hybrid sweeps on the scipy engine, one worker against two (``benchmarks/sweep.py``): the
+    :data:`SMALL_SWEEP` runs, each printed whole with its fixed cost (the time outside the samples)."""
+    for n, rounds in SMALL_SWEEP:
+        extra = [] if n == "24" else ["--no-serial"]
+        args = ["--n", n, "--rounds", rounds, *extra]
+        print(f"\nsmall sweep: benchmarks/sweep.py {' '.join(args)} (scipy engine), unpinned:", flush=True)
+        out = subprocess.run(
+            [sys.executable, str(ROOT / "benchmarks" / "sweep.py"), *args],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+            preexec_fn=_unpin,
+        ).stdout
+        print("  " + out.strip().replace("\n", "\n  "), flush=True)
+        for line in filter(str.strip, out.splitlines()):
+            value = line.split()[-1]
+            row = f"small sweep: {n} hybrid samples, 2 workers vs"
+            if line.startswith("speedup (1-worker"):
+                _target(f"{row} 1 (scipy)", "x", float(value[:-1]), 1.7)
+            if line.startswith("speedup (serial") and n == "24":
+                _target(f"{row} serial (scipy)", "x", float(value[:-1]), 1.7)
+            if line.startswith("2 workers: cluster start") and n == "24":
+                _target("small sweep: fixed cluster start", "s", float(line.split()[4]), 4.0)
 
 
 STARTUP = (

@@ -4,7 +4,7 @@ The serial run (:func:`hbrake.analysis.sweep.run` with ``workers=0``) has this p
 one core, as each local worker is. The pin is lifted, then the 1-worker run (issue 21's baseline:
 "24 hybrid samples take 45.9 s on one local worker and 33.8 s on two") and the 2-worker run, each
 on the sweep's own local cluster (:func:`hbrake.analysis.sweep.local_cluster`: pinned workers,
-:func:`hbrake.analysis.sweep.dask_setup`), started here so that Dask's task stream can be
+:func:`hbrake.analysis._sweep_task.dask_setup`), started here so that Dask's task stream can be
 recorded, and :func:`hbrake.analysis.sweep.run` submitting to it (``scheduler=``); its wall time
 is the cluster's start + the sweep + the close.
 
@@ -26,13 +26,22 @@ slow each other down on this machine (shared caches and memory bandwidth, the sc
 the client on the same two cores) and how much each worker's first task costs (every worker
 traces the equations and, on the compiled engine, loads the compiled functions once).
 
-The two tables are checked identical (inputs, status and metrics). Run with
+``--rounds R`` runs the 1-worker and the 2-worker sweep alternately R times and prints the
+median of their ratios (this machine's speed moves by up to ±25 % from one ten seconds to the
+next, measured: the same 8 pinned hybrid samples took 0.97–1.62 s); ``--no-serial`` leaves the
+serial run out (the issue's workload, ``--n 384``: one worker ~46 s, as the issue's 45.9 s
+baseline). Each cluster run also prints its time outside the samples (wall less the samples'
+wall times per worker: the start, the close, Dask's time and the tail), the fixed cost F that
+the speedup ``(F + W) / (F + W / 2)`` is bounded by.
+
+The tables are checked identical (inputs, status and metrics). Run with
 ``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
-[--options O]`` (default 1,000 hybrid samples on the scipy engine over every input;
-``--engine idaklu``: the compiled engine, each sample on its own as on scipy;
-``--options defaults``: the choice inputs held at their defaults, so that every sample has
-the same drive structure and the compiled engine compiles once). Prints; asserts nothing
-but the identity of the tables.
+[--options O] [--chunk C] [--rounds R] [--no-serial]`` (default 1,000 hybrid samples on the
+scipy engine over every input; ``--engine idaklu``: the compiled engine, each sample on its own
+as on scipy; ``--options defaults``: the choice inputs held at their defaults, so that every
+sample has the same drive structure and the compiled engine compiles once; ``--chunk``: samples
+per task, default :func:`hbrake.analysis.sweep.chunk_size`). Prints; asserts nothing but the
+identity of the tables.
 """
 
 from __future__ import annotations
@@ -42,6 +51,7 @@ import math
 import os
 import sys
 import time
+from statistics import median
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -131,6 +141,10 @@ def main() -> None:
         "defaults: one drive structure, one compilation on the compiled engine)",
     )
     p.add_argument("--chunk", type=int, default=None, help="samples per task (default: sweep.chunk_size)")
+    p.add_argument(
+        "--rounds", type=int, default=1, help="the 1-worker and 2-worker runs, alternately, this many times"
+    )
+    p.add_argument("--no-serial", action="store_true", help="without the serial run")
     args = p.parse_args()
     common = {
         "scenario": args.scenario,
@@ -149,46 +163,49 @@ def main() -> None:
         f"options {args.options}, {tasks} tasks of {chunk}, "
         f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}"
     )
-    serial, t_serial = _serial(**common)
-    dask1, times1, _ = _on_cluster(1, **common)
-    dask2, times, data = _on_cluster(2, **common)
+    if args.no_serial:  # this process's first sweep imports what drawing a design needs: not timed
+        sweep.run(**{**common, "n": 2, "chunk": 1}, workers=0)
+    serial, t_serial = (None, math.nan) if args.no_serial else _serial(**common)
+    pairs = []
+    for _ in range(max(1, args.rounds)):
+        pairs.append((_on_cluster(1, **common), _on_cluster(2, **common)))
+    (dask1, times1, _), (dask2, times, data) = pairs[-1]
     st = _stream(data, times["w0"], times["w1"])
     same = all(
-        serial.drop(columns=["wall_s", "worker"]).equals(f.drop(columns=["wall_s", "worker"]))
-        for f in (dask1, dask2)
+        pairs[0][0][0].drop(columns=["wall_s", "worker"]).equals(f.drop(columns=["wall_s", "worker"]))
+        for f in [*([serial] if serial is not None else []), *(r[0] for pair in pairs for r in pair)]
     )
+    runs = [("1 worker", dask1, times1["wall"]), ("2 workers", dask2, times["wall"])]
+    if serial is not None:
+        runs.insert(0, ("serial", serial, t_serial))
     rows = [
-        {
-            "run": label,
-            "wall_s": wall,
-            "sum_samples_s": f.wall_s.sum(),
-            "per_sample_ms": 1e3 * f.wall_s.mean(),
-        }
-        for label, f, wall in (
-            ("serial", serial, t_serial),
-            ("1 worker", dask1, times1["wall"]),
-            ("2 workers", dask2, times["wall"]),
-        )
+        {"run": name, "wall_s": wall, "sum_samples_s": f.wall_s.sum(), "per_sample_ms": 1e3 * f.wall_s.mean()}
+        for name, f, wall in runs
     ]
+    if len(pairs) > 1:
+        print(f"last of {len(pairs)} rounds:")
     print(pd.DataFrame(rows).set_index("run").to_string(float_format=lambda x: f"{x:.4g}"))
-    print(f"speedup (serial wall / 2-worker wall): {t_serial / times['wall']:.3f}x")
-    ratio = times1["wall"] / times["wall"]
-    print(f"speedup (1-worker wall / 2-worker wall, both clusters started here): {ratio:.3f}x")
-    print(
-        f"1 worker: cluster start {times1['start']:.2f} s, sweep {times1['sweep']:.2f} s, "
-        f"close {times1['close']:.2f} s"
-    )
-    print(
-        f"2 workers: cluster start {times['start']:.2f} s, sweep {times['sweep']:.2f} s, "
-        f"close {times['close']:.2f} s"
-    )
+    if serial is not None:
+        print(f"speedup (serial wall / 2-worker wall): {t_serial / times['wall']:.3f}x")
+    ratios = [one[1]["wall"] / two[1]["wall"] for one, two in pairs]
+    listed = ", ".join(f"{r:.3f}" for r in ratios)
+    each = f"; median of {len(ratios)} rounds: {listed}" if len(ratios) > 1 else ""
+    print(f"speedup (1-worker wall / 2-worker wall, both clusters started here{each}): {median(ratios):.3f}x")
+    for label, t, f in (("1 worker", times1, dask1), ("2 workers", times, dask2)):
+        print(
+            f"{label}: cluster start {t['start']:.2f} s, sweep {t['sweep']:.2f} s, close {t['close']:.2f} s; "
+            f"outside the samples {t['wall'] - f.wall_s.sum() / int(label[0]):.2f} s"
+        )
     print(
         f"Dask's overhead per task (task stream, {st['tasks']} tasks): gap {1e3 * st['gap'] / tasks:.2f} ms; "
         f"in task, not in a sample {1e3 * (st['compute'] - dask2.wall_s.sum()) / tasks:.2f} ms"
     )
     print(f"once a sweep, summed over the workers: lead {st['lead']:.2f} s, tail {st['tail']:.2f} s")
-    print(f"serial: time outside the samples {1e3 * (t_serial - serial.wall_s.sum()) / tasks:.2f} ms a task")
-    print(f"per-sample time on the workers / serial: {dask2.wall_s.mean() / serial.wall_s.mean():.3f}")
+    if serial is not None:
+        outside = t_serial - serial.wall_s.sum()
+        print(f"serial: time outside the samples {1e3 * outside / tasks:.2f} ms a task")
+        print(f"per-sample time on the workers / serial: {dask2.wall_s.mean() / serial.wall_s.mean():.3f}")
+    print(f"per-sample time on 2 workers / on 1: {dask2.wall_s.mean() / dask1.wall_s.mean():.3f}")
     print(f"tables identical (inputs, status, metrics): {same}")
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
