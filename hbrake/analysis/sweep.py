@@ -577,12 +577,13 @@ def run(
         progress.begin(total, counts["done"])
 
     def done(c: int, records: list[dict]) -> None:
-        frame = _frame(records, table, fs, chunk)
+        # The rows are framed once, at the end (a frame a task cost this process ~6 ms of the
+        # cores the workers run on, measured), but for the journal's file.
         if journal is not None:
-            journal.write(c, frame)
-        chunks[c] = frame
-        counts["done"] += len(frame)
-        counts["failed"] += int((frame.status != STATUS_OK).sum())
+            journal.write(c, _frame(records, table, fs, chunk))
+        chunks[c] = records
+        counts["done"] += len(records)
+        counts["failed"] += sum(r["status"] != STATUS_OK for r in records)
         if progress is not None:
             progress(counts["done"], counts["failed"])
 
@@ -649,9 +650,12 @@ def _plain(x: Any) -> float | str:
 
 
 def _assemble(chunks: dict, table, fs, chunk: int, spec: dict) -> pd.DataFrame:
-    parts = [chunks[c] for c in sorted(chunks)]
-    result = pd.concat(parts, ignore_index=True) if parts else _frame([], table, fs, chunk)
-    result = _frame(result.to_dict("records"), table, fs, chunk) if parts else result
+    """The table of the chunks done: each a journal's frame or a task's records."""
+    records: list[dict] = []
+    for c in sorted(chunks):
+        part = chunks[c]
+        records.extend(part.to_dict("records") if isinstance(part, pd.DataFrame) else part)
+    result = _frame(records, table, fs, chunk)
     result.attrs["sweep"] = spec
     return result
 
