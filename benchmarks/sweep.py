@@ -32,7 +32,10 @@ next, measured: the same 8 pinned hybrid samples took 0.97–1.62 s); ``--no-ser
 serial run out (the issue's workload, ``--n 384``: one worker ~46 s, as the issue's 45.9 s
 baseline). Each cluster run also prints its time outside the samples (wall less the samples'
 wall times per worker: the start, the close, Dask's time and the tail), the fixed cost F that
-the speedup ``(F + W) / (F + W / 2)`` is bounded by.
+the speedup ``(F + W) / (F + W / 2)`` is bounded by, and the speedup at the same work: the
+2-worker wall less half the difference between the two runs' sums of samples (what the
+speedup would be had the machine run both at one speed; it hides a real slowdown of two
+workers running together too).
 
 The tables are checked identical (inputs, status and metrics). Run with
 ``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
@@ -191,6 +194,12 @@ def main() -> None:
     listed = ", ".join(f"{r:.3f}" for r in ratios)
     each = f"; median of {len(ratios)} rounds: {listed}" if len(ratios) > 1 else ""
     print(f"speedup (1-worker wall / 2-worker wall, both clusters started here{each}): {median(ratios):.3f}x")
+    extra = [(two[0].wall_s.sum() - one[0].wall_s.sum()) / 2 for one, two in pairs]
+    same_work = [one[1]["wall"] / (two[1]["wall"] - x) for (one, two), x in zip(pairs, extra, strict=True)]
+    print(
+        "speedup at the same work (the 2-worker wall less half the difference of the samples' sums: "
+        f"this machine's speed moves between the runs): {median(same_work):.3f}x"
+    )
     for label, t, f in (("1 worker", times1, dask1), ("2 workers", times, dask2)):
         print(
             f"{label}: cluster start {t['start']:.2f} s, sweep {t['sweep']:.2f} s, close {t['close']:.2f} s; "
