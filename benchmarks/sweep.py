@@ -34,8 +34,8 @@ baseline). Each cluster run also prints its time outside the samples (wall less 
 wall times per worker: the start, the close, Dask's time and the tail), the fixed cost F that
 the speedup ``(F + W) / (F + W / 2)`` is bounded by, and the speedup at the same work: the
 2-worker wall less half the difference between the two runs' sums of samples (what the
-speedup would be had the machine run both at one speed; it hides a real slowdown of two
-workers running together too).
+speedup would be had the machine run both at one speed; it also hides what two workers
+running together really cost, and the second worker's first-task imports).
 
 The tables are checked identical (inputs, status and metrics). Run with
 ``.venv/bin/python benchmarks/sweep.py [--n N] [--scenario S] [--seed S] [--engine E]
