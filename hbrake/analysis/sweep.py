@@ -256,7 +256,12 @@ def _check_out(out: Path) -> None:
 
 
 class _Journal:
-    """The chunk files of a sweep in progress (``OUT.journal/chunk-NNNNNN.parquet``)."""
+    """The chunk files of a sweep in progress (``OUT.journal/chunk-NNNNNN.json``: a task's rows as
+    it returned them, JSON with NaN, each float's shortest repr, so read back exactly).
+
+    Why JSON and not a table: a chunk's file is written by this process while the workers run
+    on the same cores; framing a chunk and writing it as Parquet took 11–19 ms a chunk, JSON
+    well under 1 ms (measured)."""
 
     def __init__(self, folder: Path, spec: dict, resume: bool):
         self.folder, self.new = folder, not resume
@@ -281,19 +286,29 @@ class _Journal:
             write_json(spec_file, spec)
 
     def file(self, chunk: int) -> Path:
-        return self.folder / f"chunk-{chunk:06d}.parquet"
+        return self.folder / f"chunk-{chunk:06d}.json"
 
-    def done(self) -> dict[int, pd.DataFrame]:
+    def done(self) -> dict[int, list[dict]]:
         out = {}
-        for path in sorted(self.folder.glob("chunk-*.parquet")):
-            out[int(path.stem.split("-")[1])] = pd.read_parquet(path, engine="pyarrow")
+        for path in sorted(self.folder.glob("chunk-*.json")):
+            out[int(path.stem.split("-")[1])] = json.loads(path.read_text(encoding="utf-8"))
         return out
 
-    def write(self, chunk: int, frame: pd.DataFrame) -> None:
-        write_table(frame, self.file(chunk))
+    def write(self, chunk: int, records: list[dict]) -> None:
+        def fill(tmp: Path) -> None:
+            tmp.write_text(json.dumps(records, default=_json_number), encoding="utf-8")
+
+        _atomic(self.file(chunk), fill)
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _json_number(x: Any) -> Any:
+    """A NumPy scalar of a row as its Python value (JSON's ``default``)."""
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"{type(x).__name__} in a sweep's row is not JSON")
 
 
 # --- progress ---------------------------------------------------------------------------
@@ -571,16 +586,16 @@ def run(
     started = _provenance.now()
     chunks = {} if journal is None else journal.done()
     tasks = _tasks(table, fs, chunk, set(chunks), (scenario, fixed, engine, rtol))
-    counts = {"done": sum(len(f) for f in chunks.values())}
-    counts["failed"] = sum(int((f.status != STATUS_OK).sum()) for f in chunks.values())
+    counts = {"done": sum(len(r) for r in chunks.values())}
+    counts["failed"] = sum(r["status"] != STATUS_OK for rows in chunks.values() for r in rows)
     if isinstance(progress, Progress):
         progress.begin(total, counts["done"])
 
     def done(c: int, records: list[dict]) -> None:
         # The rows are framed once, at the end (a frame a task cost this process ~6 ms of the
-        # cores the workers run on, measured), but for the journal's file.
+        # cores the workers run on, measured); the journal keeps them as they came.
         if journal is not None:
-            journal.write(c, _frame(records, table, fs, chunk))
+            journal.write(c, records)
         chunks[c] = records
         counts["done"] += len(records)
         counts["failed"] += sum(r["status"] != STATUS_OK for r in records)
@@ -650,12 +665,8 @@ def _plain(x: Any) -> float | str:
 
 
 def _assemble(chunks: dict, table, fs, chunk: int, spec: dict) -> pd.DataFrame:
-    """The table of the chunks done: each a journal's frame or a task's records."""
-    records: list[dict] = []
-    for c in sorted(chunks):
-        part = chunks[c]
-        records.extend(part.to_dict("records") if isinstance(part, pd.DataFrame) else part)
-    result = _frame(records, table, fs, chunk)
+    """The table of the chunks done (each a task's rows, from a worker or the journal)."""
+    result = _frame([r for c in sorted(chunks) for r in chunks[c]], table, fs, chunk)
     result.attrs["sweep"] = spec
     return result
 

@@ -7,6 +7,7 @@ budget (two minutes on a loaded 2-core machine). Tests that start Dask clusters 
 """
 
 import json
+import math
 import os
 import signal
 import socket
@@ -16,6 +17,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -95,6 +97,26 @@ def test_compiled_engine_same_table_whatever_the_workers(serial):
     for name in RESULTS:
         ref = pytest.approx(serial[name].to_numpy(), rel=1e-3, abs=1e-9, nan_ok=True)
         assert alone[name].to_numpy() == ref, name
+
+
+def test_the_journal_keeps_a_tasks_rows_exactly(tmp_path):
+    # A chunk's rows as JSON (NaN, NumPy scalars, the shortest repr of each float): read back equal.
+    rows = [
+        {"sample": 5, "status": "ok", "cause": "", "a": 1 / 3, "b": np.float64(2.2250738585072014e-308)},
+        {"sample": 6, "status": "failed", "cause": "E: x", "a": math.nan, "b": np.int64(7), "c": None},
+    ]
+    journal = sweep._Journal(tmp_path / "j.journal", {"n": 2}, resume=False)
+    journal.write(3, rows)
+    back = sweep._Journal(tmp_path / "j.journal", {"n": 2}, resume=True).done()
+    assert list(back) == [3] and [list(r) for r in back[3]] == [list(r) for r in rows]
+    for got, row in zip(back[3], rows, strict=True):
+        for key, value in row.items():
+            same = got[key] == value or (
+                isinstance(value, float) and math.isnan(value) and math.isnan(got[key])
+            )
+            assert same and type(got[key]) is type(
+                value.item() if isinstance(value, np.generic) else value
+            ), key
 
 
 def test_refused_scheduler_leaves_no_journal(tmp_path):
@@ -202,7 +224,7 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
         start_new_session=True,
     )
     deadline = time.monotonic() + 120
-    while not list(journal.glob("chunk-*.parquet")) and proc.poll() is None and time.monotonic() < deadline:
+    while not list(journal.glob("chunk-*.json")) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
@@ -215,14 +237,16 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
     assert doc["status"] == "partial" and sweep.chunk_size(24) <= doc["done"] == len(partial) < 24
     # the chunks done: with workers, any of them (not necessarily the first), each as run serially
     done = serial[serial["sample"].isin(partial["sample"])].reset_index(drop=True)
-    pd.testing.assert_frame_equal(SAME(partial.sort_values("sample").reset_index(drop=True)), SAME(done))
+    pd.testing.assert_frame_equal(
+        SAME(partial.sort_values("sample").reset_index(drop=True)), SAME(done), check_exact=True
+    )
     # The journal states the sweep: another one is refused, the same one completed.
     other = [*cmd[3:7], "--n", "16", "--seed", "3", "--out", str(out), "--workers", "0", "--resume"]
     assert cli.main(other) == 2
     assert "--resume: n = 24 in the journal" in capsys.readouterr().err
     assert cli.main([*cmd[3:], "--out", str(out), "--workers", "0", "--resume"]) == 0
     assert json.loads((tmp_path / "r.manifest.json").read_text())["status"] == "complete"
-    pd.testing.assert_frame_equal(SAME(pd.read_parquet(out)), SAME(serial))
+    pd.testing.assert_frame_equal(SAME(pd.read_parquet(out)), SAME(serial), check_exact=True)
     assert not journal.exists()
 
 
