@@ -56,8 +56,8 @@ def run_chunk(
     ----------
     scenario : str
         ``plug``, ``regen`` or ``hybrid``.
-    samples : list of (int, dict)
-        Sample index and its inputs ``{SECTION.KEY: value}``.
+    samples : list of tuple
+        Each sample's index (int) and its inputs (dict ``{SECTION.KEY: value}``).
     fixed : dict
         The ``--set`` inputs, applied to every sample.
     engine : str
@@ -102,7 +102,7 @@ def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
 
 def dask_setup(worker) -> None:
     """Dask's preload hook, run by each local worker process as it starts
-    (``preload=["hbrake.analysis._sweep_task"]`` in :func:`hbrake.analysis.sweep.local_cluster`):
+    (``preload=["hbrake.analysis._sweep_task"]`` in ``hbrake.analysis.sweep.local_cluster``):
     the process, all its threads, is pinned to one CPU, ``name``
     modulo the CPUs it may use (Linux; elsewhere, or for a worker not named by a number,
     nothing). Why: measured with the compiled engine of the time (JAX, whose CPU client sized
@@ -126,12 +126,12 @@ def dask_setup(worker) -> None:
 
 
 _EXITING: list[bool] = []
-"""Set once :func:`_exit_at_once` has begun (it runs the other exit functions itself)."""
+"""Set once ``_exit_at_once`` has begun (it runs the other exit functions itself)."""
 
 
 def dask_teardown(worker) -> None:
     """Dask's preload hook at a local worker's close: the worker process, once its exit
-    functions have run, ends without tearing the interpreter down (:func:`_exit_at_once`).
+    functions have run, ends without tearing the interpreter down (``_exit_at_once``).
 
     Why: the teardown of an interpreter that has imported ``distributed``, hbrake, scipy and
     casadi takes 0.15–0.26 s (measured, one core), which every sweep on local workers waited
