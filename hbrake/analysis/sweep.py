@@ -58,7 +58,17 @@ import pandas as pd
 
 from hbrake import _provenance, scenarios
 from hbrake._validate import file_mode
+from hbrake.analysis import _sweep_task
 from hbrake.analysis._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
+from hbrake.analysis._sweep_task import (  # noqa: F401 - LOCAL, _worker_name, dask_setup: re-exported
+    LOCAL,
+    STATUS_FAILED,
+    STATUS_OK,
+    _one_line,
+    _worker_name,
+    dask_setup,
+    run_chunk,
+)
 from hbrake.errors import ParameterError
 from hbrake.scenarios import metrics
 from hbrake.solve.simulate import DEFAULT_RTOL, ENGINES
@@ -80,10 +90,14 @@ __all__ = [
 
 CHUNK = 8
 """Most samples per task (the chunks do not depend on the number of workers)."""
-MIN_TASKS = 8
-"""Fewest tasks a sweep of at least this many samples is cut into: each of two workers then
-gets several, and the last chunks even out (24 hybrid samples in chunks of 8 landed 2 + 1 on
-two workers)."""
+MIN_TASKS = 48
+"""Fewest tasks a sweep of at least this many samples is cut into (a sweep of fewer runs one
+sample a task). Why: the last task ends the sweep, so on two workers the other worker may wait
+up to a task at the end; at 48 tasks that is at most 1/24 of a worker's share, and a hybrid
+sample takes 50–270 ms on the scipy engine (measured), so a small sweep runs one sample a task.
+A task costs ~1 ms of Dask's time between tasks (``benchmarks/sweep.py``: the task stream's
+gap). The former 8 tasks (24 hybrid samples in chunks of 3) left 0.3–0.7 s of the two workers'
+time idle at the end (measured, summed over the workers)."""
 
 
 def chunk_size(samples: int) -> int:
@@ -104,9 +118,6 @@ def chunk_size(samples: int) -> int:
 
 
 FORMATS = (".parquet", ".csv")
-STATUS_OK, STATUS_FAILED = "ok", "failed"
-LOCAL = "local"
-"""The ``worker`` of a sample run in this process (``workers=0``)."""
 
 
 class Interrupted(KeyboardInterrupt):
@@ -137,73 +148,6 @@ def journal_path(out: Path) -> Path:
 
 
 # --- one task ---------------------------------------------------------------------------
-
-
-def _one_line(exc: BaseException) -> str:
-    return f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-
-
-def _worker_name() -> str:
-    """The Dask worker running this task, or :data:`LOCAL` (a worker process has imported
-    ``distributed``; this process, not having, is no worker and needs no import of it, ~0.3 s)."""
-    if "distributed" not in sys.modules:
-        return LOCAL
-    try:
-        # deferred: distributed adds ~0.5 s to an import (benchmarks/imports.py); only a cluster run needs it
-        from distributed import get_worker
-
-        w = get_worker()
-    except (ImportError, ValueError):
-        return LOCAL
-    return str(w.name) if w.name is not None else str(w.address)
-
-
-def run_chunk(
-    scenario: str, samples: list[tuple[int, dict]], fixed: dict, engine: str, rtol: float
-) -> list[dict]:
-    """Run the samples of one chunk; every exception of a sample becomes a ``failed`` row.
-
-    Parameters
-    ----------
-    scenario : str
-        ``plug``, ``regen`` or ``hybrid``.
-    samples : list of (int, dict)
-        Sample index and its inputs ``{SECTION.KEY: value}``.
-    fixed : dict
-        The ``--set`` inputs, applied to every sample.
-    engine : str
-        Passed to :func:`hbrake.scenarios.run <hbrake.scenarios.runner.run>`, with ``rtol``: each sample
-        runs on its own, so
-        that a row does not depend on the chunk it is in.
-
-    Returns
-    -------
-    list of dict
-        Per sample: ``sample``, ``status``, ``cause``, the metrics, ``wall_s``, ``worker``.
-    """
-    worker = _worker_name()
-    out = []
-    for k, inputs in samples:
-        start = time.perf_counter()
-        row = _row(_run_one(scenario, {**fixed, **inputs}, rtol, engine))
-        out.append({"sample": k, **row, "wall_s": time.perf_counter() - start, "worker": worker})
-    return out
-
-
-def _row(result) -> dict:
-    """The status, cause and metrics of one sample's result or exception."""
-    if isinstance(result, BaseException):
-        return {"status": STATUS_FAILED, "cause": _one_line(result)}
-    return {"status": STATUS_OK, "cause": "", **result.metrics}
-
-
-def _run_one(scenario: str, inputs: dict, rtol: float, engine: str):
-    """``run()`` of one sample, or the exception that ended it (a failed sample is a row with
-    its cause, never a lost sweep)."""
-    try:
-        return scenarios.run(scenario, inputs, rtol=rtol, engine=engine)
-    except Exception as exc:  # noqa: BLE001 - returned, becomes the row's cause
-        return exc
 
 
 def _frame(records: list[dict], table: pd.DataFrame, fs: tuple[Factor, ...], chunk: int) -> pd.DataFrame:
@@ -312,7 +256,12 @@ def _check_out(out: Path) -> None:
 
 
 class _Journal:
-    """The chunk files of a sweep in progress (``OUT.journal/chunk-NNNNNN.parquet``)."""
+    """The chunk files of a sweep in progress (``OUT.journal/chunk-NNNNNN.json``: a task's rows as
+    it returned them, JSON with NaN, each float's shortest repr, so read back exactly).
+
+    Why JSON and not a table: a chunk's file is written by this process while the workers run
+    on the same cores; framing a chunk and writing it as Parquet took 11–19 ms a chunk, JSON
+    well under 1 ms (measured)."""
 
     def __init__(self, folder: Path, spec: dict, resume: bool):
         self.folder, self.new = folder, not resume
@@ -337,19 +286,29 @@ class _Journal:
             write_json(spec_file, spec)
 
     def file(self, chunk: int) -> Path:
-        return self.folder / f"chunk-{chunk:06d}.parquet"
+        return self.folder / f"chunk-{chunk:06d}.json"
 
-    def done(self) -> dict[int, pd.DataFrame]:
+    def done(self) -> dict[int, list[dict]]:
         out = {}
-        for path in sorted(self.folder.glob("chunk-*.parquet")):
-            out[int(path.stem.split("-")[1])] = pd.read_parquet(path, engine="pyarrow")
+        for path in sorted(self.folder.glob("chunk-*.json")):
+            out[int(path.stem.split("-")[1])] = json.loads(path.read_text(encoding="utf-8"))
         return out
 
-    def write(self, chunk: int, frame: pd.DataFrame) -> None:
-        write_table(frame, self.file(chunk))
+    def write(self, chunk: int, records: list[dict]) -> None:
+        def fill(tmp: Path) -> None:
+            tmp.write_text(json.dumps(records, default=_json_number), encoding="utf-8")
+
+        _atomic(self.file(chunk), fill)
 
     def remove(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _json_number(x: Any) -> Any:
+    """A NumPy scalar of a row as its Python value (JSON's ``default``)."""
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"{type(x).__name__} in a sweep's row is not JSON")
 
 
 # --- progress ---------------------------------------------------------------------------
@@ -437,25 +396,6 @@ def _workers_ignore_ctrl_c():
         signal.signal(signal.SIGINT, previous)
 
 
-def dask_setup(worker) -> None:
-    """Dask's preload hook, run by each local worker process as it starts
-    (``preload=["hbrake.analysis.sweep"]`` in :func:`local_cluster`; it also imports this module there,
-    before the first task): the process, all its threads, is pinned to one CPU, ``name``
-    modulo the CPUs it may use (Linux; elsewhere, or for a worker not named by a number,
-    nothing). Why: measured with the compiled engine of the time (JAX, whose CPU client sized
-    its thread pool by the CPUs the process may use; removed since), two unpinned worker
-    processes on 2 cores took 157 ms a hybrid sample, one pinned worker 97 ms (80 samples). The
-    scipy path is not changed by it (1.20 s a sample pinned or not, measured); IDAKLU runs one
-    thread (``num_threads`` 1) and was not measured unpinned."""
-    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_setaffinity") else []
-    if not cpus or not isinstance(worker.name, int):
-        return
-    cpu = {cpus[worker.name % len(cpus)]}
-    for tid in os.listdir("/proc/self/task"):
-        with contextlib.suppress(OSError):  # a thread that ended meanwhile
-            os.sched_setaffinity(int(tid), cpu)
-
-
 CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
@@ -485,7 +425,8 @@ def local_cluster(workers: int):
     spawned (a clean interpreter: a fork would copy the locks this process's threads hold,
     dask/distributed#3555), started with Ctrl-C ignored (:func:`_workers_ignore_ctrl_c`), without
     the workers' statistical profiler (:data:`CLUSTER_CONFIG`), each pinned to a CPU
-    (:func:`dask_setup`)."""
+    (:func:`hbrake.analysis._sweep_task.dask_setup`, the preload: the workers import that module,
+    not this one with pandas)."""
     # deferred: dask adds ~0.2 s to an import (benchmarks/imports.py); only a cluster run needs it
     import dask
     from distributed import LocalCluster
@@ -500,7 +441,7 @@ def local_cluster(workers: int):
                 processes=True,
                 dashboard_address=":0",  # any free port: the default 8787 may be taken
                 silence_logs=logging.ERROR,  # not the workers' warnings when Ctrl-C stops them mid-task
-                preload=[__name__],  # dask_setup: each worker pinned to a CPU
+                preload=[_sweep_task.__name__],  # dask_setup: each worker pinned to a CPU
             )
     except BaseException:  # e.g. Ctrl-C just after the start: the workers are not left behind
         if cluster is not None:
@@ -645,18 +586,19 @@ def run(
     started = _provenance.now()
     chunks = {} if journal is None else journal.done()
     tasks = _tasks(table, fs, chunk, set(chunks), (scenario, fixed, engine, rtol))
-    counts = {"done": sum(len(f) for f in chunks.values())}
-    counts["failed"] = sum(int((f.status != STATUS_OK).sum()) for f in chunks.values())
+    counts = {"done": sum(len(r) for r in chunks.values())}
+    counts["failed"] = sum(r["status"] != STATUS_OK for rows in chunks.values() for r in rows)
     if isinstance(progress, Progress):
         progress.begin(total, counts["done"])
 
     def done(c: int, records: list[dict]) -> None:
-        frame = _frame(records, table, fs, chunk)
+        # The rows are framed once, at the end (a frame a task cost this process ~6 ms of the
+        # cores the workers run on, measured); the journal keeps them as they came.
         if journal is not None:
-            journal.write(c, frame)
-        chunks[c] = frame
-        counts["done"] += len(frame)
-        counts["failed"] += int((frame.status != STATUS_OK).sum())
+            journal.write(c, records)
+        chunks[c] = records
+        counts["done"] += len(records)
+        counts["failed"] += sum(r["status"] != STATUS_OK for r in records)
         if progress is not None:
             progress(counts["done"], counts["failed"])
 
@@ -723,9 +665,8 @@ def _plain(x: Any) -> float | str:
 
 
 def _assemble(chunks: dict, table, fs, chunk: int, spec: dict) -> pd.DataFrame:
-    parts = [chunks[c] for c in sorted(chunks)]
-    result = pd.concat(parts, ignore_index=True) if parts else _frame([], table, fs, chunk)
-    result = _frame(result.to_dict("records"), table, fs, chunk) if parts else result
+    """The table of the chunks done (each a task's rows, from a worker or the journal)."""
+    result = _frame([r for c in sorted(chunks) for r in chunks[c]], table, fs, chunk)
     result.attrs["sweep"] = spec
     return result
 

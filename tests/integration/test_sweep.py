@@ -7,6 +7,7 @@ budget (two minutes on a loaded 2-core machine). Tests that start Dask clusters 
 """
 
 import json
+import math
 import os
 import signal
 import socket
@@ -16,18 +17,19 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from hbrake import cli
-from hbrake.analysis import sweep
+from hbrake.analysis import _sweep_task, sweep
 from hbrake.errors import ParameterError
 from hbrake.scenarios import metrics
 
 ROOT = Path(__file__).resolve().parents[2]
 DASK = Path(sys.executable).with_name("dask")
 SPEC = ("plug", "lhs", 24, 3)
-"""The sweep compared across engines: 24 samples, 8 chunks of 3 (:func:`hbrake.analysis.sweep.chunk_size`)."""
+"""The sweep compared across engines: 24 samples, one a chunk (:func:`hbrake.analysis.sweep.chunk_size`)."""
 AT_A_TERMINAL = [
     sys.executable,
     "-c",
@@ -63,7 +65,7 @@ def test_serial_table(serial):
         "wall_s",
         "worker",
     ]
-    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == [k // 3 for k in range(24)]
+    assert list(serial["sample"]) == list(range(24)) and list(serial["chunk"]) == list(range(24))
     assert (serial.status == "ok").all() and (serial.cause == "").all() and (serial.worker == "local").all()
     assert (serial.wall_s > 0).all()
     assert serial["ledger_residual"].max() <= 1e-6  # every sample a physical run
@@ -73,9 +75,10 @@ def test_serial_table(serial):
 
 
 def test_chunk_size_from_the_sample_count_only(serial):
-    # Enough tasks for two workers to get several each, at most CHUNK samples a task.
-    assert [sweep.chunk_size(n) for n in (1, 7, 8, 9, 24, 56, 57, 64, 1000)] == [1, 1, 1, 2, 3, 7, 8, 8, 8]
-    assert serial.attrs["sweep"]["chunk"] == 3
+    # At least MIN_TASKS tasks (one sample a task below), at most CHUNK samples a task.
+    sizes = (1, 7, 24, 48, 49, 96, 97, 336, 337, 384, 385, 1000)
+    assert [sweep.chunk_size(n) for n in sizes] == [1, 1, 1, 1, 2, 2, 3, 7, 8, 8, 8, 8]
+    assert serial.attrs["sweep"]["chunk"] == 1
 
 
 def test_failed_sample_is_a_row_with_its_cause():
@@ -94,6 +97,26 @@ def test_compiled_engine_same_table_whatever_the_workers(serial):
     for name in RESULTS:
         ref = pytest.approx(serial[name].to_numpy(), rel=1e-3, abs=1e-9, nan_ok=True)
         assert alone[name].to_numpy() == ref, name
+
+
+def test_the_journal_keeps_a_tasks_rows_exactly(tmp_path):
+    # A chunk's rows as JSON (NaN, NumPy scalars, the shortest repr of each float): read back equal.
+    rows = [
+        {"sample": 5, "status": "ok", "cause": "", "a": 1 / 3, "b": np.float64(2.2250738585072014e-308)},
+        {"sample": 6, "status": "failed", "cause": "E: x", "a": math.nan, "b": np.int64(7), "c": None},
+    ]
+    journal = sweep._Journal(tmp_path / "j.journal", {"n": 2}, resume=False)
+    journal.write(3, rows)
+    back = sweep._Journal(tmp_path / "j.journal", {"n": 2}, resume=True).done()
+    assert list(back) == [3] and [list(r) for r in back[3]] == [list(r) for r in rows]
+    for got, row in zip(back[3], rows, strict=True):
+        for key, value in row.items():
+            same = got[key] == value or (
+                isinstance(value, float) and math.isnan(value) and math.isnan(got[key])
+            )
+            assert same and type(got[key]) is type(
+                value.item() if isinstance(value, np.generic) else value
+            ), key
 
 
 def test_refused_scheduler_leaves_no_journal(tmp_path):
@@ -201,7 +224,7 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
         start_new_session=True,
     )
     deadline = time.monotonic() + 120
-    while not list(journal.glob("chunk-*.parquet")) and proc.poll() is None and time.monotonic() < deadline:
+    while not list(journal.glob("chunk-*.json")) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
@@ -214,14 +237,16 @@ def test_ctrl_c_keeps_the_journal_and_resume_completes(tmp_path, capsys, serial,
     assert doc["status"] == "partial" and sweep.chunk_size(24) <= doc["done"] == len(partial) < 24
     # the chunks done: with workers, any of them (not necessarily the first), each as run serially
     done = serial[serial["sample"].isin(partial["sample"])].reset_index(drop=True)
-    pd.testing.assert_frame_equal(SAME(partial.sort_values("sample").reset_index(drop=True)), SAME(done))
+    pd.testing.assert_frame_equal(
+        SAME(partial.sort_values("sample").reset_index(drop=True)), SAME(done), check_exact=True
+    )
     # The journal states the sweep: another one is refused, the same one completed.
     other = [*cmd[3:7], "--n", "16", "--seed", "3", "--out", str(out), "--workers", "0", "--resume"]
     assert cli.main(other) == 2
     assert "--resume: n = 24 in the journal" in capsys.readouterr().err
     assert cli.main([*cmd[3:], "--out", str(out), "--workers", "0", "--resume"]) == 0
     assert json.loads((tmp_path / "r.manifest.json").read_text())["status"] == "complete"
-    pd.testing.assert_frame_equal(SAME(pd.read_parquet(out)), SAME(serial))
+    pd.testing.assert_frame_equal(SAME(pd.read_parquet(out)), SAME(serial), check_exact=True)
     assert not journal.exists()
 
 
@@ -292,6 +317,17 @@ def test_same_table_serial_local_cluster_and_external_scheduler(serial, external
 
 
 @pytest.mark.slow
+def test_chunks_of_the_rule_and_the_table_the_same_on_0_1_and_2_workers():
+    # 50 samples: chunks of 2 (MIN_TASKS), whatever the workers, and so is the whole table.
+    tables = [sweep.run("plug", "lhs", 50, 5, workers=k) for k in (0, 1, 2)]
+    assert list(tables[0]["chunk"]) == [k // 2 for k in range(50)]
+    for other in tables[1:]:
+        assert other.attrs["sweep"] == tables[0].attrs["sweep"]
+        pd.testing.assert_frame_equal(SAME(other), SAME(tables[0]), check_exact=True)
+    assert set(tables[1].worker) == {"0"} and set(tables[2].worker) == {"0", "1"}
+
+
+@pytest.mark.slow
 def test_killed_worker_costs_only_its_samples(serial, external):
     """A third worker is killed (SIGKILL) while it runs a task: that task is run again elsewhere."""
     address, client = external
@@ -341,6 +377,61 @@ def test_a_task_that_keeps_killing_its_workers_gives_failed_rows(monkeypatch, tm
     assert doc["status"] == "complete" and doc["failed"] == 8
 
 
+AT_CLOSE = """
+import atexit, multiprocessing, sys
+from hbrake.analysis import _sweep_task
+
+
+class Torn:
+    def __del__(self):
+        print("torn down", flush=True)
+
+
+def close(hook):
+    global kept
+    kept = Torn()
+    atexit.register(print, "exit function", flush=True)
+    if hook:
+        _sweep_task.dask_teardown(None)
+    print("closed", flush=True)
+
+
+if __name__ == "__main__":
+    child = multiprocessing.get_context("spawn").Process(target=close, args=(sys.argv[1] == "child",))
+    child.start()
+    child.join()
+    print("exit status", child.exitcode, flush=True)
+    if sys.argv[1] == "parent":  # a process started by nobody: its exit is left as it is
+        close(True)
+"""
+"""A child process (spawned, as a local worker is) with an exit function and an object that the
+interpreter's teardown deletes; ``parent``: the same in the starting process."""
+
+
+@pytest.mark.parametrize(
+    "where, expected",
+    [
+        ("none", ["closed", "exit function", "torn down", "exit status 0"]),
+        ("child", ["closed", "exit function", "exit status 0"]),
+        (
+            "parent",
+            ["closed", "exit function", "torn down", "exit status 0", "closed", "exit function", "torn down"],
+        ),
+    ],
+)
+def test_a_closed_worker_runs_its_exit_functions_and_skips_the_teardown(tmp_path, where, expected):
+    # dask_teardown (the preload's hook at a local worker's close), in a worker process: the exit
+    # functions registered before run, the standard streams are flushed, the interpreter's
+    # teardown (0.15-0.26 s measured) is skipped; exit status 0. In a process no one started:
+    # nothing changes.
+    script = tmp_path / "at_close.py"
+    script.write_text(AT_CLOSE, encoding="utf-8")
+    done = subprocess.run(
+        [sys.executable, str(script), where], env=_env(), capture_output=True, text=True, timeout=60
+    )
+    assert (done.returncode, done.stdout.splitlines()) == (0, expected), done.stderr
+
+
 def _cpus_of_threads(dask_worker) -> tuple:
     """The worker's name, the CPU sets of its threads and of a thread started now."""
     box: dict = {}
@@ -356,27 +447,38 @@ def _tick_ms(dask_worker=None, dask_scheduler=None) -> float:
 
 
 def _probe() -> object:
-    return getattr(sys.modules.get("hbrake.analysis.sweep"), "_fork_probe", None)
+    return getattr(sys.modules.get("hbrake.analysis._sweep_task"), "_fork_probe", None)
+
+
+def _imported() -> dict:
+    return {m: m in sys.modules for m in ("hbrake.analysis._sweep_task", "hbrake.analysis.sweep", "pandas")}
 
 
 def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and_are_pinned(monkeypatch):
+    import cloudpickle
     import dask
     from distributed import Client
 
     before = signal.getsignal(signal.SIGINT)
     cpus = sorted(os.sched_getaffinity(0))
     token = object().__repr__()
-    monkeypatch.setattr(sweep, "_fork_probe", token, raising=False)  # a forked worker would see it
+    monkeypatch.setattr(_sweep_task, "_fork_probe", token, raising=False)  # a forked worker would see it
+    # The probes go by value: imported by name in a worker, this module would import pandas there.
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
     cluster = sweep.local_cluster(2)
     try:
         with Client(cluster) as client:
             probes = client.run(_probe)
+            imported = client.run(_imported)
             flags = client.run(lambda: dask.config.get("distributed.worker.profile.enabled"))
             ignored = client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
             trim = client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
             ticks = {*client.run(_tick_ms).values(), client.run_on_scheduler(_tick_ms)}
             pinned = list(client.run(_cpus_of_threads).values())
         assert set(probes.values()) == {None}  # spawned: a clean interpreter
+        # the preload is the task's module, without pandas (0.31 s of each worker's start)
+        no_pandas = {"hbrake.analysis._sweep_task": True, "hbrake.analysis.sweep": False, "pandas": False}
+        assert list(imported.values()) == [no_pandas, no_pandas]
         assert set(flags.values()) == {False} and set(ignored.values()) == {True}
         assert set(trim.values()) == {os.environ.get("MALLOC_TRIM_THRESHOLD_")}  # Dask's 65536 not set
         assert ticks == {1000.0}  # the scheduler's and the workers' event-loop tick: every second
@@ -385,5 +487,6 @@ def test_local_workers_ignore_ctrl_c_run_without_the_profiler_or_malloc_trim_and
             assert threads == {frozenset({cpus[name % len(cpus)]})} and later == {cpus[name % len(cpus)]}
     finally:
         cluster.close()
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
     assert signal.getsignal(signal.SIGINT) is before  # this process: restored
     assert sorted(os.sched_getaffinity(0)) == cpus  # and not pinned
