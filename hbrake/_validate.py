@@ -225,6 +225,29 @@ _TOML_READ: dict[tuple[str, int, int], dict] = {}
 """What each data file gave, by (path, modification time, size)."""
 
 
+def file_key(path: Path) -> tuple[str, int, int]:
+    """``(path, modification time, size)`` of a data file: what a cache of what it gave is keyed by
+    (a file changed since is read again); a missing file raises as :func:`read_toml` does.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    tuple
+        Its path (text), modification time (ns) and size (bytes).
+    """
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise DataFileError(f"{path}: file not found") from None
+    except OSError as exc:
+        raise DataFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    return str(path), st.st_mtime_ns, st.st_size
+
+
 def read_toml(path: Path) -> dict:
     """Read a TOML file; any failure (missing, unreadable, invalid TOML) names the file.
 
@@ -232,8 +255,7 @@ def read_toml(path: Path) -> dict:
     parsed again: a copy of what it gave is returned.
     """
     try:
-        st = os.stat(path)
-        key = (str(path), st.st_mtime_ns, st.st_size)
+        key = file_key(path)
         if key not in _TOML_READ:
             with open(path, "rb") as fh:
                 _TOML_READ[key] = tomllib.load(fh)

@@ -54,6 +54,7 @@ from hbrake._validate import (
     DATA_DIR,
     MAX_SAMPLES,
     build,
+    file_key,
     instance,
     integer,
     number,
@@ -297,11 +298,18 @@ def current_limits(pack: str) -> CurrentLimits:
     packs = {"main": thesis_pack_main, "aux": thesis_pack_aux}
     if pack not in packs:
         raise ParameterError(f"pack = {pack!r} is not one of {', '.join(packs)}")
-    p = packs[pack]()
-    q_cell = thesis_cell().Q
-    per_cell_charge = assumptions.number_value("battery.cell_charge_C") * q_cell
-    per_cell_discharge = assumptions.number_value("battery.cell_discharge_C") * q_cell
-    return CurrentLimits(charge=p.N_parallel * per_cell_charge, discharge=p.N_parallel * per_cell_discharge)
+    key = (pack, file_key(CELL_FILE), file_key(PACKS_FILE))
+    if key not in _LIMITS:  # the packs' scaling, once per process and data files (a metric reads it)
+        p = packs[pack]()
+        q_cell = thesis_cell().Q
+        per_cell_charge = assumptions.number_value("battery.cell_charge_C") * q_cell
+        per_cell_discharge = assumptions.number_value("battery.cell_discharge_C") * q_cell
+        _LIMITS[key] = CurrentLimits(p.N_parallel * per_cell_charge, p.N_parallel * per_cell_discharge)
+    return _LIMITS[key]
+
+
+_LIMITS: dict[tuple, CurrentLimits] = {}
+""":func:`current_limits` by pack and the data files it read (their path, modification time, size)."""
 
 
 # --- model, eqs 2.51–2.53 -----------------------------------------------------------

@@ -434,3 +434,18 @@ def test_current_limits_unknown_pack_refused():
 
     with pytest.raises(ParameterError, match="pack = 'x' is not one of main, aux"):
         current_limits("x")
+
+
+def test_current_limits_follow_a_changed_packs_file(tmp_path, monkeypatch):
+    """The limits are kept per process, keyed by the data files read: a packs file that
+    changes (another capacity) gives the new limits, not the ones kept."""
+    from hbrake.model import battery
+
+    packs = tmp_path / "packs.toml"
+    packs.write_text((DATA_DIR / "packs.toml").read_text())
+    monkeypatch.setattr(battery, "PACKS_FILE", packs)
+    before = battery.current_limits("main")
+    assert battery.current_limits("main") is before  # kept
+    packs.write_text(packs.read_text().replace("Q = 100.0", "Q = 50.0"))
+    after = battery.current_limits("main")
+    assert after.charge == pytest.approx(before.charge / 2, rel=1e-12)
