@@ -71,6 +71,7 @@ def table(text: str) -> str:
         *_one(r"2 workers: cluster start ([\d.]+) s, sweep ([\d.]+) s, close ([\d.]+) s", text),
     )
     (speedup1,) = _one(r"speedup \(1-worker wall / 2-worker wall[^)]*\): ([\d.]+)x", text)
+    rounds, ratios = _one(r"median of (\d+) rounds: ([\d., ]+)\)", text)
     (serial,) = _one(r"^\s+serial\s+([\d.]+)", text)
     (one,) = _one(r"^\s+1 worker\s+([\d.]+)", text)
     (two,) = _one(r"^\s+2 workers\s+([\d.]+)", text)
@@ -105,11 +106,12 @@ def table(text: str) -> str:
     )
     out.append(
         f"| 24 hybrid samples, 2 workers against 1 (scipy, start included) ≥ 1.7× | {float(speedup1):.2f}× "
-        f"against one local worker ({float(one):.2f} s), {float(speedup):.2f}× against the serial run in "
+        f"(median of {rounds} rounds: {ratios}) against one local worker ({float(one):.2f} s, the last round), {float(speedup):.2f}× against the serial run in "
         f"this process ({float(serial):.2f} s); 2 workers {float(two):.2f} s: start {start}, sweep "
         f"{sweep_s}, close {close} s; a sample on the workers {float(per):.2f}× the serial one | "
         f"{_met(text, 'small sweep: 24 hybrid samples, 2 workers vs 1')} |"
     )
+    out.append(_workload_row(text))
     out.append(f"| the local cluster's fixed start ≤ 4 s | {start} s | {_met(text, 'small sweep: fixed')} |")
     for cmd, target in (("run plug", 1.0), ("params plug", 0.6), ("run hybrid --engine idaklu", 1.5)):
         label = f"fresh `hbrake {cmd}`{', warm cache,' if 'idaklu' in cmd else ''} ≤ {target} s (median of 5)"
@@ -118,6 +120,22 @@ def table(text: str) -> str:
     out.append("")
     out.append(f"Load averages printed during the run, in order: {', '.join(loads)}.")
     return "\n".join(out)
+
+
+def _workload_row(text: str) -> str:
+    """The row of the issue's own workload: the sweep whose one-worker run takes about the
+    issue's 45.9 s (the part of the output after its header)."""
+    (n,) = _one(r"^small sweep: benchmarks/sweep.py --n (\d+) --rounds 1 --no-serial", text)
+    part = text.split(f"benchmarks/sweep.py --n {n} --rounds 1 --no-serial", 1)[1]
+    (ratio,) = _one(r"speedup \(1-worker wall / 2-worker wall[^)]*\): ([\d.]+)x", part)
+    (same,) = _one(r"speedup at the same work \(.*\): ([\d.]+)x", part)
+    (one,) = _one(r"^\s+1 worker\s+([\d.]+)", part)
+    (two,) = _one(r"^\s+2 workers\s+([\d.]+)", part)
+    return (
+        f"| the issue's workload: {int(n):,} hybrid samples (one worker ≈ the issue's 45.9 s), 2 workers "
+        f"against 1 ≥ 1.7× | {float(ratio):.2f}× (1 worker {float(one):.1f} s, 2 workers {float(two):.1f} s; "
+        f"{float(same):.2f}× at the same work) | {_met(text, f'small sweep: {n} hybrid samples')} |"
+    )
 
 
 def main() -> None:
