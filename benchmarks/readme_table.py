@@ -106,7 +106,8 @@ def table(text: str) -> str:
     )
     out.append(
         f"| 24 hybrid samples, 2 workers against 1 (scipy, start included) ≥ 1.7× | {float(speedup1):.2f}× "
-        f"(median of {rounds} rounds: {ratios}) against one local worker ({float(one):.2f} s, the last round), {float(speedup):.2f}× against the serial run in "
+        f"(median of {rounds} rounds: {ratios}) against one local worker ({float(one):.2f} s, the last "
+        f"round), {float(speedup):.2f}× against the serial run in "
         f"this process ({float(serial):.2f} s); 2 workers {float(two):.2f} s: start {start}, sweep "
         f"{sweep_s}, close {close} s; a sample on the workers {float(per):.2f}× the serial one | "
         f"{_met(text, 'small sweep: 24 hybrid samples, 2 workers vs 1')} |"
