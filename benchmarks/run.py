@@ -17,7 +17,7 @@ its own), and the start-up of a fresh process.
 
 Issue 21's targets: the ``idaklu`` engine's whole ``run()`` and the Python around its solve
 (the run's time outside the SUNDIALS call; the result's frame, made when first read, timed
-apart), best of 5 in a fresh process, with generated C
+apart), best of 5 in each of 3 fresh processes a few seconds apart (the best), with generated C
 (pinned and in an ordinary, unpinned process) and on CasADi's virtual machine (``CC`` naming no
 compiler); a hybrid sweep of 1,000 samples on one core (``HBRAKE_SWEEP_RUNS``; 100 with
 ``--quick``), generated C and VM; the small sweep (``benchmarks/sweep.py --n 24 --rounds 3``: one
@@ -292,6 +292,22 @@ def _around_in(env: dict, pinned: bool) -> dict:
     return json.loads(out)
 
 
+AROUND_PROCESSES = 3
+"""Fresh processes of :data:`AROUND` per mode, a few seconds apart: this machine's speed moves by
+up to 1.7× for seconds at a time (the SUNDIALS solve alike), so that one process's best of 5
+may fall in a slow phase; each scenario's row is the process with its least whole ``run()``."""
+
+
+def _around_best(env: dict, pinned: bool) -> dict:
+    """:func:`_around_in` in :data:`AROUND_PROCESSES` fresh processes, each scenario's best."""
+    runs = []
+    for k in range(AROUND_PROCESSES):
+        if k:
+            time.sleep(3.0)
+        runs.append(_around_in(env, pinned))
+    return {s: min((r[s] for r in runs), key=lambda v: v[0]) for s in SCENARIOS}
+
+
 AROUND_TARGETS = {"plug": 10.0, "regen": 15.0, "hybrid": 30.0}
 """Issue 21's whole-``run()`` targets on the compiled engine with generated C, unpinned (ms)."""
 AROUND_PYTHON = 5.0
@@ -302,8 +318,9 @@ def around() -> None:
     """Whole ``run()`` on ``idaklu`` and the Python around its solve: generated C and CasADi's
     virtual machine (no C compiler: ``CC`` names none), pinned and in an ordinary process."""
     print(
-        f"\nidaklu, whole run(), best of 5 in a fresh process (warm compile cache): the solve (SUNDIALS) and "
-        f"the Python around it; load average {os.getloadavg()[0]:.2f}"
+        f"\nidaklu, whole run(), best of 5 in each of {AROUND_PROCESSES} fresh processes (warm compile "
+        f"cache; each scenario's best process): the solve (SUNDIALS) and the Python around it; load average "
+        f"{os.getloadavg()[0]:.2f}"
     )
     print(
         f"{'scenario':8s} {'mode':22s} {'whole (ms)':>11s} {'solve (ms)':>11s} {'around (ms)':>12s} "
@@ -315,7 +332,7 @@ def around() -> None:
         ("CasADi VM, unpinned", dict(os.environ, CC="/nonexistent/cc"), False),
     )
     for label, env, pinned in modes:
-        res = _around_in(env, pinned)
+        res = _around_best(env, pinned)
         for s in SCENARIOS:
             wall, solve, frame, cpu = res[s]
             print(
