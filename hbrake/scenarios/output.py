@@ -249,7 +249,10 @@ def _hold(drive: Drive, y_stop, t_stop: float, t_after: float, columns) -> dict[
         b = battery.model
         x = drive.part_state(f"battery_{n}", y_stop)
         i_star = x.i_star * np.exp(-(t - t_stop) * b.inv_tau)
-        df[vcol] = np.array([b.voltage(0.0, s, x.it) for s in i_star])
+        # i* relaxes toward 0 without changing sign: V is monotone in it, its ends bound it (checked)
+        for end in (i_star[0], i_star[-1]):
+            b.voltage(0.0, float(end), x.it)
+        df[vcol] = np.broadcast_to(np.asarray(b.terminal_voltage(0.0, i_star, x.it), float), t.shape)
         df[scol] = np.full(t.size, 100.0 * (1.0 - x.it / b.Q))
     if drive.main is None:
         for col in ("T_e_main_Nm", "i_qs_main_A", "i_ds_main_A", "i_s_main_A", "p_in_main_W"):
