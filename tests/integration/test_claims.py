@@ -132,3 +132,18 @@ def test_companion_runs_differ_from_their_scenario_only_by_their_inputs(results)
         assert {k: v for k, v in results[name].parameters.items() if k not in extra} == {
             k: v for k, v in base.items() if k not in extra
         }
+
+
+@pytest.mark.slow
+def test_store_writes_every_stored_sweep_with_its_manifest(tmp_path):
+    """``hbrake robustness`` (``robustness.store``) on a tiny budget writes the three Morris, the
+    three Sobol' sweeps and the claims table, each with its manifest, into one folder (a
+    variable reassigned in its loop once made it write the second into the first's path)."""
+    from hbrake.analysis import robustness, sweep
+
+    robustness.store(tmp_path, n=2, contrary_n=1, workers=0, sobol_n=2, engine="scipy", morris_r=2)
+    names = [f"{d}_{s}.parquet" for d in ("morris", "sobol") for s in ("plug", "regen", "hybrid")]
+    for name in [*names, "claims_plausible.parquet"]:
+        path = tmp_path / name
+        assert path.is_file() and sweep.manifest_path(path).is_file(), name
+    assert sorted(p.name for p in tmp_path.iterdir() if p.is_dir()) == []

@@ -118,15 +118,15 @@ def store(
     rtol = simulate.DEFAULT_RTOL[engine]
     t0 = time.perf_counter()
     for s in SCENARIO_ORDER:
-        out = out / f"morris_{s}.parquet"
-        for p in (out, sweep.manifest_path(out)):
+        path = out / f"morris_{s}.parquet"
+        for p in (path, sweep.manifest_path(path)):
             p.unlink(missing_ok=True)
         sweep.run(
             s,
             "morris",
             morris_r or MORRIS_R[s],
             seed,
-            out=out,
+            out=path,
             workers=workers,
             engine=engine,
             rtol=rtol,
@@ -136,8 +136,8 @@ def store(
     for s in SCENARIO_ORDER:
         mt = sweep.morris(sweep.load(out / f"morris_{s}.parquet"))
         keep = influential(mt, [m for m in HEADLINE if m in set(mt["metric"])])[:5]
-        out = out / f"sobol_{s}.parquet"
-        for p in (out, sweep.manifest_path(out)):
+        path = out / f"sobol_{s}.parquet"
+        for p in (path, sweep.manifest_path(path)):
             p.unlink(missing_ok=True)
         sweep.run(
             s,
@@ -145,7 +145,7 @@ def store(
             sobol_n,
             seed,
             vary=keep,
-            out=out,
+            out=path,
             workers=workers,
             engine=engine,
             rtol=rtol,
