@@ -41,6 +41,7 @@ def _cmd_envelope(args) -> int:
             "values": values,
             "runs": table.to_dict(orient="records"),
             "failed": [{"value": x, "cause": cause} for x, cause in table.attrs["failed"].items()],
+            "default_failed": table.attrs["default_failed"],
             "envelope": summary.to_dict(orient="index"),
         }
         _print(_dumps(doc))
@@ -50,6 +51,8 @@ def _cmd_envelope(args) -> int:
         if failed:
             _print(f"over the {len(values) - len(failed)} of {len(values)} runs that completed; failed:")
             _print("\n".join(f"  {key} = {x:g}: {cause}" for x, cause in failed.items()))
+        if table.attrs["default_failed"] is not None:
+            _print(f"the default run (null above) failed: {table.attrs['default_failed']}")
     return EXIT_OK
 
 

@@ -802,6 +802,19 @@ def test_envelope_reports_the_runs_that_failed_and_the_envelope_of_the_others(mo
     out = capsys.readouterr().out
     assert "over the 1 of 2 runs that completed; failed:" in out
     assert "plug.switch_angle_deg = 90: simulation failed: at t = 0.2 s" in out
+
+    def default_fails(scenario, overrides=None, **kw):
+        if "plug.switch_angle_deg" not in (overrides or {}):
+            raise SimulationError("simulation failed: at t = 0 s (the default's cause)")
+        return real(scenario, overrides, **kw)
+
+    monkeypatch.setattr(scans.scenarios, "run", default_fails)
+    assert cli.main(["envelope", "plug", "--n", "2", "--json"]) == 0  # the envelope stands
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["default_failed"] == "simulation failed: at t = 0 s (the default's cause)"
+    assert doc["envelope"]["torque_peak_braking_nm"]["default"] is None and doc["failed"] == []
+    assert cli.main(["envelope", "plug", "--n", "2"]) == 0
+    assert "the default run (null above) failed: simulation failed" in capsys.readouterr().out
     monkeypatch.setattr(scans.scenarios, "run", lambda *a, **k: run("plug", {"plug.switch_angle_deg": "90"}))
     assert cli.main(["envelope", "plug", "--n", "2"]) == 1
     assert "plug.switch_angle_deg = 0: simulation failed" in _one_line(capsys.readouterr().err)

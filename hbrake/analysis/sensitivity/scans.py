@@ -497,13 +497,15 @@ def envelope(
         One row per value (the input and :data:`ENVELOPE_METRICS`; NaN where the run failed
         for a physical reason, its cause in ``table.attrs["failed"]``, value → message), and
         the envelope over the runs that completed: for each metric the ``worst`` (largest
-        magnitude), ``best`` (smallest), the ``default`` (the input at its register value) and
-        the input values where worst and best occur.
+        magnitude), ``best`` (smallest), the ``default`` (the input at its register value, or
+        as ``overrides`` set it; NaN where that run failed, its cause in
+        ``table.attrs["default_failed"]``, else ``None``) and the input values where worst and
+        best occur.
 
     Raises
     ------
     hbrake.errors.SimulationError
-        Where no value's run completed (the first value's cause), or the default's run fails.
+        Where no value's run completed (the first value's cause).
     """
     base = dict(overrides or {})
     rows, failed = [], {}
@@ -519,7 +521,12 @@ def envelope(
         raise SimulationError(f"{key} = {first[0]:g}: {first[1]}" if first else f"{key}: no value given")
     table = pd.DataFrame(rows)
     table.attrs["failed"] = failed
-    default = scenarios.run(scenario, base).metrics
+    try:
+        default = scenarios.run(scenario, base).metrics
+        table.attrs["default_failed"] = None
+    except SimulationError as exc:  # the envelope stands; its default column is NaN
+        default = dict.fromkeys(ENVELOPE_METRICS, math.nan)
+        table.attrs["default_failed"] = str(exc)
     summary = []
     for n in ENVELOPE_METRICS:
         size = table[n].abs()
