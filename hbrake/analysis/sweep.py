@@ -69,7 +69,7 @@ from hbrake.analysis._sweep_task import (  # noqa: F401 - LOCAL, _worker_name, d
     dask_setup,
     run_chunk,
 )
-from hbrake.errors import ParameterError
+from hbrake.errors import DataFileError, ParameterError
 from hbrake.scenarios import metrics
 from hbrake.solve.simulate import DEFAULT_RTOL, ENGINES
 
@@ -725,8 +725,12 @@ def read_json(path: Path) -> dict:
 
 def load(path: str | Path) -> pd.DataFrame:
     """A stored sweep table with its manifest as ``attrs["sweep"]`` (and ``attrs["manifest"]``,
-    read by :func:`read_json`)."""
+    read by :func:`read_json`); a missing table or manifest is a
+    :class:`~hbrake.errors.DataFileError` naming it."""
     path = Path(path)
+    for need in (path, manifest_path(path)):
+        if not need.is_file():
+            raise DataFileError(f"{need}: file not found (a stored sweep: its table and its manifest)")
     frame = read_table(path)
     doc = read_json(manifest_path(path))
     keys = ("scenario", "design", "n", "seed", "factors", "fixed", "engine", "rtol", "chunk")

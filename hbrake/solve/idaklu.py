@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from hbrake.errors import ParameterError
 from hbrake.model import tree
 from hbrake.model.drive import Drive
 from hbrake.solve import traced
@@ -58,9 +59,9 @@ MAX_CROSSINGS = 3
 """Crossing slots of a solver (unused slots never fire): one solver serves every phase."""
 CFLAGS = ("-O2", "-ffp-contract=off", "-fPIC", "-shared")
 """Flags of the generated C's compilation (portable code: no ``-march=native``)."""
-CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR", Path.home() / ".cache" / "hbrake")) / "idaklu"
+CACHE_DIR = Path(os.environ.get("HBRAKE_CACHE_DIR") or Path.home() / ".cache" / "hbrake") / "idaklu"
 """Compiled functions, one shared library per generated source (``HBRAKE_CACHE_DIR`` sets the
-parent folder)."""
+parent folder; unset or empty: ``~/.cache/hbrake``)."""
 ZERO_START = 1e-12
 """How far below zero the domain event fires when the domain margin starts at exactly zero
 (a full battery): IDA would report it fired at the start; the margin is relative, so this is
@@ -206,7 +207,15 @@ def _compiled(functions: dict) -> dict | None:
         key = hashlib.sha256(source + " ".join(CFLAGS).encode()).hexdigest()[:16]
         lib = CACHE_DIR / f"{key}.so"
         if not lib.is_file():
-            CACHE_DIR.mkdir(parents=True, exist_ok=True)
+            try:
+                CACHE_DIR.mkdir(parents=True, exist_ok=True)
+                if not os.access(CACHE_DIR, os.W_OK):
+                    raise PermissionError(13, "not writable")
+            except OSError as exc:  # the environment's folder: bad input, not a bug
+                raise ParameterError(
+                    f"HBRAKE_CACHE_DIR: cannot make the compile cache {CACHE_DIR} ({exc.strerror or exc}): "
+                    "give a folder it may create or write"
+                ) from None
             part = CACHE_DIR / f".{key}.{os.getpid()}.so"
             subprocess.run([cc, *CFLAGS, str(Path(tmp, "hbrake_idaklu.c")), "-o", str(part)], check=True)
             part.replace(lib)  # atomic: a concurrent build writes the same file

@@ -818,3 +818,23 @@ def test_envelope_reports_the_runs_that_failed_and_the_envelope_of_the_others(mo
     monkeypatch.setattr(scans.scenarios, "run", lambda *a, **k: run("plug", {"plug.switch_angle_deg": "90"}))
     assert cli.main(["envelope", "plug", "--n", "2"]) == 1
     assert "plug.switch_angle_deg = 0: simulation failed" in _one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("where", ["file", "missing_parent"])
+def test_a_compile_cache_that_cannot_be_made_is_exit_2_in_one_line(tmp_path, where):
+    """``HBRAKE_CACHE_DIR`` naming a file, or a folder that cannot be made, is bad input (exit 2,
+    one line naming the variable), not an internal error."""
+    target = tmp_path / "a_file"
+    target.write_text("")
+    cache = target if where == "file" else target / "below" / "it"
+    out = _run("run", "plug", "--engine", "idaklu", env={**os.environ, "HBRAKE_CACHE_DIR": str(cache)})
+    assert out.returncode == 2
+    assert "HBRAKE_CACHE_DIR: cannot make the compile cache" in _one_line(out.stderr)
+
+
+def test_a_missing_stored_sweep_is_exit_2_in_one_line(tmp_path):
+    out = _run(
+        "calibrate", "--out", str(tmp_path / "cal"), "--sweeps", str(tmp_path / "none"), "--workers", "0"
+    )
+    assert out.returncode == 2
+    assert "morris_plug.parquet: file not found" in _one_line(out.stderr)
