@@ -285,7 +285,9 @@ def test_rule_states_the_verdict_rule(values):
     )
     assert c.loc["regen_braking_duration_lb", "rule"].startswith("ours > thesis")
     assert c.loc["fa_torque_at_sync", "rule"] == "|ours| <= 0.1 N m"
-    assert c.loc["plug_soc_start", "rule"] == "not compared (no metric of ours)"
+    assert (
+        c.loc["plug_soc_start", "rule"] == "not compared (the row's note in data/thesis_values.csv says why)"
+    )
     assert (
         rule("peak", -380.0, 0.05, "N m", "x") == "|ours/thesis - 1| <= 5 %, qualitative if ratio in [0.5, 2]"
     )

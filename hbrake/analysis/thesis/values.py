@@ -502,7 +502,7 @@ def rule(reading: str, thesis: float, tol: float, unit: str, metric: str) -> str
     str
     """
     if not metric:
-        return "not compared (no metric of ours)"
+        return "not compared (the row's note in data/thesis_values.csv says why)"
     q = f"qualitative if ratio in [{1 / QUALITATIVE_FACTOR:g}, {QUALITATIVE_FACTOR:g}]"
     if thesis == 0.0:
         text = f"|ours| <= {ZERO_ATOL.get(unit, 0.0):g} {unit}"
