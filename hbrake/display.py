@@ -27,8 +27,6 @@ import os
 import re
 from dataclasses import dataclass
 
-import numpy as np
-
 LEDGER_ENV = "HBRAKE_DISPLAY_LEDGER"
 """Environment variable naming the ledger file (JSON lines); unset: no ledger."""
 
@@ -102,8 +100,9 @@ def _sig_text(x: float, sig: int) -> str:
     if x == 0.0:
         return "0"
     if 1e-3 <= abs(x) < 1e6:
-        text = np.format_float_positional(x, precision=sig, unique=False, fractional=False, trim="k")
-        return text.rstrip(".")
+        # Python's correctly rounded fixed-point format at the decimals that give ``sig`` digits
+        # (NumPy's format_float_positional dropped a trailing zero of some values: 0.0198 at 4)
+        return f"{x:.{max(sig - 1 - math.floor(math.log10(abs(x))), 0)}f}"
     return f"{x:.{sig - 1}e}"
 
 

@@ -68,3 +68,23 @@ def test_the_ledger_records_raw_value_text_and_step(tmp_path, monkeypatch):
 def test_agreement_is_derived_from_the_tolerance():
     assert display.agreement(1e-8) == pytest.approx(1e-5) and display.agreement(1e-6) == pytest.approx(1e-3)
     assert display.agreement_floor(1e-8) == pytest.approx(1e-7)
+
+
+@pytest.mark.parametrize(
+    ("x", "sig", "shown"),
+    [
+        (0.0198, 4, "0.01980"),
+        (0.011, 4, "0.01100"),
+        (0.58, 4, "0.5800"),
+        (0.0058, 4, "0.005800"),
+        (0.0201, 4, "0.02010"),
+        (1.0, 4, "1.000"),
+        (123.0, 4, "123.0"),
+        (5.8, 3, "5.80"),
+        (1000.0, 4, "1000"),
+    ],
+)
+def test_significant_digits_keep_their_trailing_zeros(x, sig, shown):
+    """A value shown at ``sig`` significant digits has ``sig`` digits, its trailing zeros too
+    (NumPy's format_float_positional dropped them for some values: 0.0198 at 4 read '0.0198')."""
+    assert text(x, Precision(sig=sig)) == shown
