@@ -191,6 +191,11 @@ def _where(frame: pd.DataFrame, where: dict[str, str] | None) -> pd.DataFrame:
                 x = float(value)
             except ValueError:
                 raise ParameterError(f"--where {key}={value}: {key} is numeric, {value!r} is not") from None
+            if not (col.to_numpy(float) == x).any():
+                raise ParameterError(
+                    f"--where {key}={value}: no row has {key} = {value} (a continuous input is sampled, "
+                    "not set: equality selects a choice or a value the sweep holds)"
+                )
             frame = frame[col.to_numpy(float) == x]
     return frame
 

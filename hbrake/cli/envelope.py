@@ -19,7 +19,7 @@ def _cmd_envelope(args) -> int:
     from hbrake.analysis._sweep_design import PERIODIC
     from hbrake.analysis.sensitivity import envelope
 
-    key = args.over or ENVELOPE_DEFAULT.get(args.scenario)
+    key = ENVELOPE_DEFAULT.get(args.scenario) if args.over is None else args.over
     if key is None:
         raise ParameterError(f"--over: no default input to vary for {args.scenario}; name one")
     overrides = _overrides(args.scenario, args.set)

@@ -838,3 +838,9 @@ def test_a_missing_stored_sweep_is_exit_2_in_one_line(tmp_path):
     )
     assert out.returncode == 2
     assert "morris_plug.parquet: file not found" in _one_line(out.stderr)
+
+
+def test_envelope_over_an_empty_key_is_refused(capsys):
+    """``--over ''`` names no input: refused (exit 2), not the default input run instead."""
+    assert cli.main(["envelope", "plug", "--over", ""]) == 2
+    assert "--over '': not a numeric input of plug" in capsys.readouterr().err

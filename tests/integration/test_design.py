@@ -56,6 +56,7 @@ def test_pareto_prints_writes_and_counts(small, tmp_path, capsys):
         (["hybrid", "--objectives", "stopping_time_s:min"], "unknown metric 'stopping_time_s'"),
         (["hybrid", "--objectives", OBJ, "--where", "hybrid.R_ext=abc"], "is numeric"),
         (["hybrid", "--objectives", OBJ, "--where", "status=bad"], "--where status=bad: allowed "),
+        (["hybrid", "--objectives", OBJ, "--where", "foc.T_max=400"], "no row has foc.T_max = 400"),
         (["hybrid", "--objectives", OBJ, "--out", "front.txt"], "must end in .csv or .json"),
     ],
 )
