@@ -191,12 +191,13 @@ def _where(frame: pd.DataFrame, where: dict[str, str] | None) -> pd.DataFrame:
                 x = float(value)
             except ValueError:
                 raise ParameterError(f"--where {key}={value}: {key} is numeric, {value!r} is not") from None
-            if not (col.to_numpy(float) == x).any():
+            held = col.to_numpy(float) == x
+            if not held.any():
                 raise ParameterError(
                     f"--where {key}={value}: no row has {key} = {value} (a continuous input is sampled, "
                     "not set: equality selects a choice or a value the sweep holds)"
                 )
-            frame = frame[col.to_numpy(float) == x]
+            frame = frame[held]
     return frame
 
 

@@ -60,15 +60,7 @@ from hbrake import _provenance, scenarios
 from hbrake._validate import file_mode
 from hbrake.analysis import _sweep_task
 from hbrake.analysis._sweep_design import DESIGNS, Factor, factors, morris, sample_table, size, sobol
-from hbrake.analysis._sweep_task import (  # noqa: F401 - LOCAL, _worker_name, dask_setup: re-exported
-    LOCAL,
-    STATUS_FAILED,
-    STATUS_OK,
-    _one_line,
-    _worker_name,
-    dask_setup,
-    run_chunk,
-)
+from hbrake.analysis._sweep_task import STATUS_FAILED, STATUS_OK, _one_line, run_chunk
 from hbrake.errors import DataFileError, ParameterError
 from hbrake.scenarios import metrics
 from hbrake.solve.simulate import DEFAULT_RTOL, ENGINES

@@ -50,15 +50,11 @@ def run_document(res, overrides: dict | None = None, engine: str = "scipy", vari
     }
 
 
-def _changed(args) -> str:
-    """``, changed by --set: KEY, ...``: the variant's own inputs that a ``--set`` gives another value."""
-    own = variant_overrides(args.variant, args.scenario)
-    given = _overrides(args.scenario, args.set)
-    keys = [
-        k
-        for k in own
-        if k in given and resolve(args.scenario, {k: given[k]})[k] != resolve(args.scenario, {k: own[k]})[k]
-    ]
+def _changed(res, variant: str) -> str:
+    """``, changed by --set: KEY, ...``: the variant's own inputs that the run (``res``, its
+    ``--set`` on top of the variant) took at another value."""
+    own = resolve(res.scenario, variant_overrides(variant, res.scenario))
+    keys = [k for k in variant_overrides(variant, res.scenario) if res.parameters[k] != own[k]]
     return f", changed by --set: {', '.join(keys)}" if keys else ""
 
 
@@ -78,7 +74,7 @@ def _cmd_run(args) -> int:
     elif args.csv != "-":
         settings = _settings(res, args.engine)
         width = max(map(len, res.metrics))
-        named = "" if args.variant == "thesis" else f" (variant {args.variant}{_changed(args)})"
+        named = "" if args.variant == "thesis" else f" (variant {args.variant}{_changed(res, args.variant)})"
         _print(
             "# {}{}: engine {engine}, solver {solver}, rtol {rtol:g}".format(args.scenario, named, **settings)
         )

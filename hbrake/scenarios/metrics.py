@@ -588,22 +588,6 @@ def result_names() -> tuple[str, ...]:
     return tuple(m.name for m in REGISTRY if m.fn is not None and m.kind == "result")
 
 
-def compute(view: RunView) -> dict[str, float | int]:
-    """Every braking metric of a run.
-
-    Parameters
-    ----------
-    view : RunView
-        The run.
-
-    Returns
-    -------
-    dict
-        Metric name to value (NaN where the metric does not apply); units in :data:`REGISTRY`.
-    """
-    return {m.name: _value(m, view) for m in REGISTRY if m.fn is not None}
-
-
 def _value(m: Metric, view: RunView) -> float | int:
     """The metric ``m`` of the run (NaN where it does not apply)."""
     assert m.fn is not None
@@ -628,7 +612,8 @@ def compute_located(view: RunView, locate: Callable[[], None]) -> dict[str, floa
     Returns
     -------
     dict
-        As :func:`compute`.
+        Metric name to value (NaN where the metric does not apply), in registry order; units
+        in :data:`REGISTRY`.
     """
     readers: set[str] = set()
     reading = [""]

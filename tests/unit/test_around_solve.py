@@ -74,8 +74,8 @@ res = run("plug", engine="idaklu")
 print("pandas" in sys.modules)
 res.frame
 print("pandas" in sys.modules)
-from hbrake.analysis import sweep
-sweep._worker_name()
+from hbrake.analysis import _sweep_task, sweep
+_sweep_task._worker_name()
 print("distributed" in sys.modules)
 """
 

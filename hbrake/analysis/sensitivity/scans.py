@@ -516,9 +516,9 @@ def envelope(
             failed[float(x)] = str(exc)
             m = dict.fromkeys(ENVELOPE_METRICS, math.nan)
         rows.append({key: float(x), **{n: m[n] for n in ENVELOPE_METRICS}})
-    if len(failed) == len(rows):
-        first = next(iter(failed.items()), None)
-        raise SimulationError(f"{key} = {first[0]:g}: {first[1]}" if first else f"{key}: no value given")
+    if failed and len(failed) == len(rows):
+        x, cause = next(iter(failed.items()))
+        raise SimulationError(f"{key} = {x:g}: {cause}")
     table = pd.DataFrame(rows)
     table.attrs["failed"] = failed
     try:
